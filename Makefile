@@ -1,0 +1,30 @@
+# Quick start: `make run` runs the default mission headless, `make test` runs the test suite.
+# Both create .venv when it is missing (torch's CPU build first, then the package).
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: run test lint bench clean
+
+$(STAMP): pyproject.toml
+	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet torch==2.13.0
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/executive world check
+
+test: $(STAMP)
+	$(BIN)/ruff check executive tests
+	$(BIN)/pytest
+
+bench: $(STAMP)
+	$(BIN)/executive world imprecision --trials 40
+	$(BIN)/executive world noise
+	$(BIN)/executive world speed
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,1 @@
+"""Skills: perception, grasping and control on a RobotInterface. No py_trees here."""

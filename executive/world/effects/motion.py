@@ -1,0 +1,104 @@
+"""Effects on motion: base odometry error, arm height error, joint error, command latency.
+
+These are where the HSR's end-effector imprecision (Dex-Net MM Table I) comes from: a base that
+slips more the further and the more it turns, and arm joints that settle a little off target
+while their encoders report the target.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Effect
+
+ARM_REVOLUTE = ("arm_flex", "arm_roll", "wrist_flex", "wrist_roll")
+
+
+class BaseMotionError(Effect):
+    """Odometry error of the omnidirectional base that grows with the commanded motion.
+
+    Executed (dx, dy, dyaw) = commanded + Gaussian noise with
+    sigma_xy = floor + per_metre * |d|, sigma_yaw = floor + per_rad * |dyaw| + per_metre_yaw * |d|.
+    Source: wheel slip on omni wheels; the defaults reproduce Dex-Net MM Table I (whole-body IK
+    10.5 mm, IK with base motion penalised 7.3 mm) through the controllers' different base
+    motion, not by noise on the final pose.
+    """
+
+    name = "base_motion_error"
+    prior = {
+        "per_metre": (0.0, 0.05),
+        "per_rad": (0.0, 0.1),
+        "per_metre_yaw_rad": (0.0, 0.05),
+        "floor_mm": (0.0, 5.0),
+        "floor_deg": (0.0, 0.5),
+    }
+    defaults = {"per_metre": 0.015, "per_rad": 0.006, "per_metre_yaw_rad": 0.002,
+                "floor_mm": 0.5, "floor_deg": 0.05}
+    source = __doc__
+
+    def on_base_motion(self, delta: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        p = self.params
+        dist, turn = float(np.hypot(delta[0], delta[1])), abs(float(delta[2]))
+        if dist < 1e-6 and turn < 1e-6:
+            return delta
+        sigma_xy = 1e-3 * p["floor_mm"] + p["per_metre"] * dist
+        sigma_yaw = np.deg2rad(p["floor_deg"]) + p["per_rad"] * turn + p["per_metre_yaw_rad"] * dist
+        noise = rng.standard_normal(3) * (sigma_xy, sigma_xy, sigma_yaw)
+        return np.asarray(delta, dtype=float) + noise
+
+
+class ArmHeightError(Effect):
+    """The arm lift settles off its target: a bias per episode plus noise per command.
+
+    Source: Dex-Net MM Sect. V-B names height (z) error the main failure mode (7 of 15 failed
+    grasps); a few millimetres of lift error is what that takes.
+    """
+
+    name = "arm_height_error"
+    prior = {"bias_mm": (0.0, 10.0), "sigma_mm": (0.0, 10.0)}
+    defaults = {"bias_mm": 3.0, "sigma_mm": 2.0}
+    source = __doc__
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._bias_m = 1e-3 * self.params["bias_mm"] * rng.choice((-1.0, 1.0))
+
+    def on_joint_targets(self, targets: dict[str, float],
+                         rng: np.random.Generator) -> dict[str, float]:
+        if "arm_lift" not in targets:
+            return targets
+        out = dict(targets)
+        out["arm_lift"] += self._bias_m + 1e-3 * self.params["sigma_mm"] * rng.standard_normal()
+        return out
+
+
+class JointError(Effect):
+    """Arm and wrist joints settle a little off target (gear backlash, encoder resolution).
+
+    Source: harmonic-drive arms of this class repeat to ~0.1-0.3 deg.
+    """
+
+    name = "joint_error"
+    prior = {"sigma_deg": (0.0, 1.0)}
+    defaults = {"sigma_deg": 0.15}
+    source = __doc__
+
+    def on_joint_targets(self, targets: dict[str, float],
+                         rng: np.random.Generator) -> dict[str, float]:
+        sigma = np.deg2rad(self.params["sigma_deg"])
+        return {j: q + sigma * rng.standard_normal() if j in ARM_REVOLUTE else q
+                for j, q in targets.items()}
+
+
+class Latency(Effect):
+    """Commands start to act after a delay: the controller, the network and the drivers.
+
+    Source: ROS-based mobile manipulators show ~50-300 ms from command to motion.
+    """
+
+    name = "latency"
+    prior = {"mean_s": (0.0, 0.5), "jitter_s": (0.0, 0.2)}
+    defaults = {"mean_s": 0.15, "jitter_s": 0.05}
+    source = __doc__
+
+    def latency_s(self, rng: np.random.Generator) -> float:
+        return max(0.0, self.params["mean_s"] + self.params["jitter_s"] * rng.standard_normal())

@@ -1,0 +1,115 @@
+"""What a real HSR can observe and command: the only door from skills into the world.
+
+Readings come from the robot's own sensors and estimates (camera frames without ground-truth
+segmentation, joint encoders, the base pose its tracker believes); commands go through the
+reality in force. Nothing here reveals true poses or which effects act.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry import planar
+from .camera import Intrinsics
+from .robot import BASE_JOINTS, forward_kinematics
+from .world import World
+
+
+@dataclass(frozen=True)
+class Observation:
+    """An RGB-D frame as the sensor reports it, with the camera pose the robot believes."""
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    intrinsics: Intrinsics
+    T_world_camera: np.ndarray
+    time_s: float
+
+
+class RobotInterface:
+    """The robot as its software sees it: sensors, estimates and commands."""
+
+    def __init__(self, world: World) -> None:
+        self._world = world
+
+    @property
+    def time_s(self) -> float:
+        """Return the robot's clock (simulated seconds since start)."""
+        return self._world.time_s
+
+    def base_pose(self) -> np.ndarray:
+        """Return the tracker's estimate of the base pose (x, y, yaw)."""
+        return self._world.tracker.pose
+
+    def base_covariance(self) -> np.ndarray:
+        """Return the tracker's 3x3 covariance of the base pose."""
+        return self._world.tracker.covariance
+
+    def joints(self) -> dict[str, float]:
+        """Return the joint encoder readings, the base joints replaced by the tracker's estimate."""
+        q = self._world.measured_joints()
+        q.update(zip(BASE_JOINTS, self.base_pose(), strict=True))
+        return q
+
+    def gripper_width(self) -> float:
+        """Return the jaw opening in metres from the finger encoders."""
+        return self._world.measured_gripper_width()
+
+    def capture(self) -> Observation:
+        """Return a camera frame; its pose comes from the believed base and the encoders."""
+        frame = self._world.capture()
+        T_world_base_true = self._world.base_transform()
+        T_base_camera = np.linalg.inv(T_world_base_true) @ frame.T_world_camera
+        x, y, yaw = self.base_pose()
+        return Observation(frame.rgb, frame.depth_m, frame.intrinsics,
+                           planar(x, y, yaw) @ T_base_camera, frame.time_s)
+
+    def model_transform(self, link: str, q: Mapping[str, float] | None = None) -> np.ndarray:
+        """Return T_world_link from the robot's kinematic model at ``q`` (default: now).
+
+        Joints missing from ``q`` take their current readings.
+        """
+        config = self.joints()
+        config.update(q or {})
+        return forward_kinematics(self._world.robot, link, config)
+
+    def solve_ik(self, position: Sequence[float], quaternion: Sequence[float],
+                 weights: Mapping[str, float], rest: Mapping[str, float] | None = None
+                 ) -> dict[str, float]:
+        """Return a whole-body joint solution putting the grasp point at the pose.
+
+        ``weights`` penalise each joint's motion (larger moves it less); joints not named
+        are held. The solve starts from the current readings, updated with ``rest``.
+        """
+        seed = self.joints()
+        seed.update(rest or {})
+        return self._world.robot.solve_ik("hand_tcp_link", position, quaternion, seed, weights)
+
+    def move_base(self, delta: Sequence[float]) -> None:
+        """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout."""
+        self._world.move_base(delta)
+
+    def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0) -> None:
+        """Drive arm, head and torso joints to ``targets``. Raises MotionTimeout."""
+        self._world.move_joints(targets, timeout_s)
+
+    def command_gripper(self, width_m: float) -> float:
+        """Open or close the jaws towards ``width_m``; return the measured width."""
+        return self._world.command_gripper(width_m)
+
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` of robot time pass."""
+        self._world.wait(seconds)
+
+    def localise(self, sigma_xy_m: float = 0.02, sigma_yaw_rad: float = 0.01) -> None:
+        """Correct the base estimate with a localisation fix (scan matching against the map).
+
+        The fix is the true pose plus noise of the given size, as a laser localiser reports it.
+        """
+        rng = self._world._noise_rng
+        fix = self._world.robot.base_pose() + rng.standard_normal(3) * (
+            sigma_xy_m, sigma_xy_m, sigma_yaw_rad)
+        self._world.tracker.update(fix, sigma_xy_m, sigma_yaw_rad)

@@ -1,0 +1,208 @@
+"""A reality: an ordered set of effects, loaded from a reality file, applied by the world.
+
+A reality file lists effects by built-in name or by ``module:Class``::
+
+    effects:
+      - type: depth_noise
+        params: {sigma_center_mm: 2.0, sigma_corner_mm: 10.0}
+      - type: mypackage.effects:Glare
+        params: {gain: 1.3}
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..configfile import ConfigError, Node, Problem, expect_mapping, expect_number, load
+from ..configfile import unknown_keys as _unknown_keys
+from .camera import Intrinsics
+from .effects import BUILTIN, Effect, ObjectPhysics
+
+
+class Reality:
+    """Effects applied in order; an empty Reality is the nominal simulation."""
+
+    def __init__(self, effects: Sequence[Effect] = ()) -> None:
+        self.effects = tuple(effects)
+
+    def __repr__(self) -> str:
+        return f"Reality({', '.join(map(repr, self.effects))})"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Return the effects' names, in order."""
+        return tuple(e.name or type(e).__name__ for e in self.effects)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Reset every effect for a new episode; each draws from its own child stream."""
+        for effect, seed in zip(self.effects, rng.spawn(len(self.effects)), strict=True):
+            effect.reset(seed)
+
+    def depth(self, depth_m: np.ndarray, k: Intrinsics, rng: np.random.Generator) -> np.ndarray:
+        for e in self.effects:
+            depth_m = e.on_depth(depth_m, k, rng)
+        return depth_m
+
+    def rgb(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        for e in self.effects:
+            rgb = e.on_rgb(rgb, rng)
+        return rgb
+
+    def light_direction(self, direction: np.ndarray) -> np.ndarray:
+        for e in self.effects:
+            direction = e.light_direction(direction)
+        return direction
+
+    def camera_pose(self, T_world_camera: np.ndarray) -> np.ndarray:
+        for e in self.effects:
+            T_world_camera = e.on_camera_pose(T_world_camera)
+        return T_world_camera
+
+    def base_motion(self, delta: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        for e in self.effects:
+            delta = e.on_base_motion(delta, rng)
+        return delta
+
+    def joint_targets(self, targets: dict[str, float],
+                      rng: np.random.Generator) -> dict[str, float]:
+        for e in self.effects:
+            targets = e.on_joint_targets(targets, rng)
+        return targets
+
+    def jaw_arc_radius_m(self) -> float | None:
+        radii = [r for e in self.effects if (r := e.jaw_arc_radius_m()) is not None]
+        return radii[-1] if radii else None
+
+    def jaw_arc_neutral_m(self) -> float:
+        for e in reversed(self.effects):
+            if e.jaw_arc_radius_m() is not None and "neutral_width_mm" in e.params:
+                return 0.5e-3 * e.params["neutral_width_mm"]
+        return 0.035
+
+    def object_physics(self, physics: ObjectPhysics, rng: np.random.Generator) -> ObjectPhysics:
+        for e in self.effects:
+            physics = e.on_object(physics, rng)
+        return physics
+
+    def latency_s(self, rng: np.random.Generator) -> float:
+        return sum(e.latency_s(rng) for e in self.effects)
+
+
+NOMINAL = Reality()
+
+
+def resolve_effect(type_name: str) -> type[Effect]:
+    """Return the effect class named by a built-in name or ``module:Class``.
+
+    Raises LookupError saying what was not found.
+    """
+    if ":" not in type_name:
+        if type_name not in BUILTIN:
+            close = difflib.get_close_matches(type_name, list(BUILTIN), n=1)
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            raise LookupError(f"unknown effect '{type_name}'; {hint}built-in effects are "
+                              f"{sorted(BUILTIN)}, or give 'module:Class'")
+        return BUILTIN[type_name]
+    module_name, _, class_name = type_name.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as err:
+        raise LookupError(f"cannot import module '{module_name}': {err}") from None
+    cls = getattr(module, class_name, None)
+    if not (isinstance(cls, type) and issubclass(cls, Effect)):
+        raise LookupError(f"'{class_name}' in module '{module_name}' is not an Effect subclass")
+    return cls
+
+
+def parse_effects(node: Node) -> tuple[list[Effect], list[Problem]]:
+    """Return the effects listed under a sequence node, and every problem found in it."""
+    if not isinstance(node.value, list):
+        return [], [node.problem("expected a list of effects")]
+    effects, problems = [], []
+    for item in node.value:
+        effect, found = _parse_effect(item)
+        problems += found
+        if effect is not None:
+            effects.append(effect)
+    return effects, problems
+
+
+def _parse_effect(item: Node) -> tuple[Effect | None, list[Problem]]:
+    problems = expect_mapping(item)
+    if problems:
+        return None, problems
+    fields: dict[str, Node] = item.value  # type: ignore[assignment]
+    problems += _unknown_keys(item, ("type", "params"))
+    if "type" not in fields:
+        return None, problems + [item.problem("missing required key 'type'")]
+    type_node = fields["type"]
+    try:
+        cls = resolve_effect(str(type_node.value))
+    except LookupError as err:
+        return None, problems + [type_node.problem(str(err))]
+    params_node = fields.get("params")
+    params: dict[str, float] = {}
+    if params_node is not None:
+        if not isinstance(params_node.value, dict):
+            return None, problems + [params_node.problem("expected a mapping of parameters")]
+        problems += _unknown_keys(params_node, cls.prior)
+        for key, value in params_node.value.items():
+            if key in cls.prior:
+                lo, hi = cls.prior[key]
+                found = expect_number(value, lo, hi)
+                problems += [p if "outside" not in p.message else
+                             value.problem(f"{value.value} is outside the prior range [{lo}, {hi}]")
+                             for p in found]
+                if not found:
+                    params[key] = float(value.value)
+    if problems:
+        return None, problems
+    return cls(**params), problems
+
+
+def load_reality(paths: str | Path | Iterable[str | Path]) -> Reality:
+    """Return the Reality described by one or more reality files, effects in file order.
+
+    Raises ConfigError with every problem found in every file.
+    """
+    paths = [paths] if isinstance(paths, str | Path) else list(paths)
+    effects: list[Effect] = []
+    problems: list[Problem] = []
+    for path in paths:
+        try:
+            root = load(path)
+        except ConfigError as err:
+            problems += err.problems
+            continue
+        found = expect_mapping(root)
+        if not found:
+            found = _unknown_keys(root, ("effects", "description"))
+            if "effects" in root.value:  # type: ignore[operator]
+                parsed, more = parse_effects(root.value["effects"])  # type: ignore[index]
+                effects += parsed
+                found += more
+            else:
+                found.append(root.problem("missing required key 'effects'"))
+        problems += found
+    if problems:
+        raise ConfigError(problems)
+    return Reality(effects)
+
+
+REALITIES_DIR = Path(__file__).resolve().parent.parent / "realities"
+
+
+def reality_path(name_or_path: str) -> Path:
+    """Return the file of a packaged reality (``hsr``, ``workshop``) or the path given."""
+    packaged = REALITIES_DIR / f"{name_or_path}.yaml"
+    return packaged if packaged.is_file() else Path(name_or_path)
+
+
+def packaged_realities() -> list[str]:
+    """Return the names of the realities shipped with the package."""
+    return sorted(f.stem for f in REALITIES_DIR.glob("*.yaml"))

@@ -1,0 +1,162 @@
+"""The HSR body in pybullet: joints by name, position-controlled motors, link poses, IK.
+
+Raw pybullet indices stay in this module; everything else speaks joint and link names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from ..geometry import transform
+from .hsr_model import JOINT_LIMITS, write_hsr_urdf
+
+BASE_JOINTS = ("base_x", "base_y", "base_yaw")
+ARM_JOINTS = ("arm_lift", "arm_flex", "arm_roll", "wrist_flex", "wrist_roll")
+HEAD_JOINTS = ("head_pan", "head_tilt")
+FINGER_JOINTS = ("finger_l", "finger_r")
+ARC_JOINTS = ("finger_l_arc", "finger_r_arc")
+
+MAX_VELOCITY = {
+    "base_x": 0.3, "base_y": 0.3, "base_yaw": 0.6, "torso_lift": 0.075,
+    "head_pan": 1.0, "head_tilt": 1.0, "arm_lift": 0.15, "arm_flex": 0.8, "arm_roll": 1.2,
+    "wrist_flex": 1.2, "wrist_roll": 1.5, "finger_l": 0.1, "finger_r": 0.1,
+    "finger_l_arc": 0.2, "finger_r_arc": 0.2,
+}
+MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
+             "arm_lift": 2000.0, "finger_l": 20.0, "finger_r": 20.0}
+DEFAULT_FORCE = 300.0
+
+STOW = {
+    "arm_lift": 0.0, "arm_flex": 0.0, "arm_roll": -1.57, "wrist_flex": -1.57, "wrist_roll": 0.0,
+    "head_pan": 0.0, "head_tilt": 0.0, "torso_lift": 0.0, "finger_l": 0.01, "finger_r": 0.01,
+}
+
+
+class Robot:
+    """The HSR in one pybullet client."""
+
+    def __init__(self, client: int, urdf: Path | None = None) -> None:
+        self.client = client
+        self.body = p.loadURDF(str(urdf or write_hsr_urdf()), useFixedBase=True,
+                               flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+        self.joints: dict[str, int] = {}
+        self.links: dict[str, int] = {}
+        for index in range(p.getNumJoints(self.body, physicsClientId=client)):
+            info = p.getJointInfo(self.body, index, physicsClientId=client)
+            self.links[info[12].decode()] = index
+            if info[2] != p.JOINT_FIXED:
+                self.joints[info[1].decode()] = index
+        self.movable = tuple(self.joints)
+        for link in ("finger_l_link", "finger_r_link"):
+            p.changeDynamics(self.body, self.links[link], lateralFriction=1.5,
+                             spinningFriction=0.01, physicsClientId=client)
+        self.reset(STOW)
+
+    def reset(self, positions: Mapping[str, float]) -> None:
+        """Teleport the named joints to ``positions`` and hold them there."""
+        for name, q in positions.items():
+            p.resetJointState(self.body, self.joints[name], q, physicsClientId=self.client)
+        self.hold({name: self.position(name) for name in self.movable})
+
+    def position(self, joint: str) -> float:
+        """Return the true position of ``joint``."""
+        return p.getJointState(self.body, self.joints[joint], physicsClientId=self.client)[0]
+
+    def positions(self, joints: Sequence[str] | None = None) -> dict[str, float]:
+        """Return the true positions of ``joints`` (all movable joints by default)."""
+        names = tuple(joints) if joints is not None else self.movable
+        states = p.getJointStates(self.body, [self.joints[n] for n in names],
+                                  physicsClientId=self.client)
+        return {n: s[0] for n, s in zip(names, states, strict=True)}
+
+    def hold(self, targets: Mapping[str, float]) -> None:
+        """Drive the named joints towards ``targets`` with their velocity and force limits."""
+        for name, q in targets.items():
+            lo, hi = JOINT_LIMITS[name]
+            p.setJointMotorControl2(
+                self.body, self.joints[name], p.POSITION_CONTROL,
+                targetPosition=float(np.clip(q, lo, hi)),
+                maxVelocity=MAX_VELOCITY[name], force=MAX_FORCE.get(name, DEFAULT_FORCE),
+                positionGain=0.3, physicsClientId=self.client,
+            )
+
+    def link_transform(self, link: str) -> np.ndarray:
+        """Return T_world_link of the named link's frame."""
+        state = p.getLinkState(self.body, self.links[link], computeForwardKinematics=True,
+                               physicsClientId=self.client)
+        return transform(state[4], state[5])
+
+    def base_pose(self) -> np.ndarray:
+        """Return the true base pose (x, y, yaw) in the world frame."""
+        q = self.positions(BASE_JOINTS)
+        return np.array([q["base_x"], q["base_y"], q["base_yaw"]])
+
+    def gripper_width(self) -> float:
+        """Return the true distance between the jaws in metres."""
+        q = self.positions(FINGER_JOINTS)
+        return q["finger_l"] + q["finger_r"]
+
+    def solve_ik(self, link: str, position: Sequence[float], quaternion: Sequence[float],
+                 rest: Mapping[str, float], weights: Mapping[str, float],
+                 iterations: int = 300, damping: float = 0.02) -> dict[str, float]:
+        """Return joint positions that put ``link`` at the pose: weighted damped least squares.
+
+        Each step solves min dq' W dq + damping^2 |dq|^2 subject to J dq = error, with W the
+        diagonal of ``weights`` (a larger weight moves that joint less; joints missing from
+        ``weights`` are held still) and J from pybullet's Jacobian, starting from ``rest``.
+        Joint limits are enforced by clipping. The solution may miss an unreachable target:
+        check it with forward kinematics.
+        """
+        names = [n for n in self.movable if n in weights]
+        w_inv = np.array([1.0 / weights[n] for n in names])
+        lower = np.array([JOINT_LIMITS[n][0] for n in names])
+        upper = np.array([JOINT_LIMITS[n][1] for n in names])
+        column = {n: i for i, n in enumerate(self.movable)}
+        saved = self.positions()
+        q = {n: float(rest.get(n, saved[n])) for n in self.movable}
+        goal_R = Rotation.from_quat(quaternion)
+        for _ in range(iterations):
+            _restore(self, q)
+            state = p.getLinkState(self.body, self.links[link], computeForwardKinematics=True,
+                                   physicsClientId=self.client)
+            error = np.concatenate([
+                np.asarray(position) - state[4],
+                (goal_R * Rotation.from_quat(state[5]).inv()).as_rotvec(),
+            ])
+            if np.linalg.norm(error[:3]) < 1e-5 and np.linalg.norm(error[3:]) < 1e-4:
+                break
+            all_q = [q[n] for n in self.movable]
+            lin, ang = p.calculateJacobian(self.body, self.links[link], [0, 0, 0], all_q,
+                                           [0.0] * len(all_q), [0.0] * len(all_q),
+                                           physicsClientId=self.client)
+            J = np.vstack([lin, ang])[:, [column[n] for n in names]]
+            JW = J * w_inv
+            dq = JW.T @ np.linalg.solve(JW @ J.T + damping**2 * np.eye(6), error)
+            step = np.clip(dq, -0.2, 0.2)
+            values = np.clip(np.array([q[n] for n in names]) + step, lower, upper)
+            q.update(zip(names, values, strict=True))
+        _restore(self, saved)
+        return q
+
+
+def _restore(robot: Robot, saved: Mapping[str, float]) -> None:
+    for name, q in saved.items():
+        p.resetJointState(robot.body, robot.joints[name], q, physicsClientId=robot.client)
+
+
+def forward_kinematics(robot: Robot, link: str, q: Mapping[str, float]) -> np.ndarray:
+    """Return T_world_link of ``link`` with the joints at ``q`` (others as they are).
+
+    The robot's true state is restored afterwards; call it between motions, not during one.
+    """
+    saved = robot.positions()
+    for name, value in q.items():
+        p.resetJointState(robot.body, robot.joints[name], value, physicsClientId=robot.client)
+    T = robot.link_transform(link)
+    _restore(robot, saved)
+    return T

@@ -1,0 +1,270 @@
+"""The simulated world: physics, the robot, the workspace, objects and the reality in force.
+
+The World holds the truth (where things really are, which effects act). Skills never see it:
+they get a RobotInterface (``interface.py``) that offers only what a real HSR observes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from ..geometry import compose_planar, planar
+from . import objects as catalogue
+from .camera import XTION, Frame, Intrinsics, render
+from .effects import ObjectPhysics
+from .hsr_model import JOINT_LIMITS
+from .layout import Bin, build_bins, build_floor
+from .reality import NOMINAL, Reality
+from .robot import ARC_JOINTS, BASE_JOINTS, FINGER_JOINTS, Robot
+from .tracker import BaseTracker
+
+TIME_STEP_S = 1.0 / 240.0
+SOLVER_ITERATIONS = 60
+T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
+"""The camera link has x forward and z up; the optical frame has z forward and y down."""
+
+
+class MotionTimeout(RuntimeError):
+    """A commanded motion did not reach its target in the time allowed."""
+
+
+@dataclass(frozen=True)
+class PlacedObject:
+    """An object in the scene: what it is and its pybullet body."""
+
+    spec: catalogue.ObjectSpec
+    body: int
+    physics: ObjectPhysics
+
+
+class World:
+    """One pybullet client holding the HSR, the workspace, the bins and the objects.
+
+    ``seed`` fixes every random draw (effects, noise); the same seed and the same calls give
+    the same outcome bit for bit in DIRECT mode.
+    """
+
+    def __init__(self, seed: int = 0, reality: Reality = NOMINAL, *, gui: bool = False,
+                 intrinsics: Intrinsics = XTION) -> None:
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        p.setGravity(0, 0, -9.81, physicsClientId=self.client)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=TIME_STEP_S, numSolverIterations=SOLVER_ITERATIONS,
+            deterministicOverlappingPairs=1, physicsClientId=self.client)
+        self.seed = seed
+        self.reality = reality
+        self.intrinsics = intrinsics
+        root = np.random.default_rng(seed)
+        effects_rng, self._noise_rng, self._motion_rng, self._object_rng = root.spawn(4)
+        reality.reset(effects_rng)
+        self.floor = build_floor(self.client)
+        self.bins: tuple[Bin, ...] = build_bins(self.client)
+        self.robot = Robot(self.client)
+        self.objects: dict[int, PlacedObject] = {}
+        self.time_s = 0.0
+        self.steps = 0
+        self.tracker = BaseTracker(self.robot.base_pose(), sigma_xy_m=0.002, sigma_yaw_rad=0.002)
+        self._joint_offsets: dict[str, float] = {}
+        self._arc_radius = reality.jaw_arc_radius_m()
+        self._arc_neutral = reality.jaw_arc_neutral_m()
+        self._step_hooks: list[Callable[[World], None]] = []
+
+    def close(self) -> None:
+        """Disconnect the pybullet client."""
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- time ---------------------------------------------------------------------------------
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by ``n`` fixed steps."""
+        for _ in range(n):
+            if self._arc_radius is not None:
+                self._drive_jaw_arc()
+            p.stepSimulation(physicsClientId=self.client)
+            self.steps += 1
+            self.time_s = self.steps * TIME_STEP_S
+            for hook in self._step_hooks:
+                hook(self)
+
+    def wait(self, seconds: float) -> None:
+        """Advance physics by ``seconds`` of simulated time."""
+        self.step(max(0, round(seconds / TIME_STEP_S)))
+
+    def add_step_hook(self, hook: Callable[[World], None]) -> Callable[[], None]:
+        """Call ``hook(world)`` after every physics step; return a function that removes it."""
+        self._step_hooks.append(hook)
+        return lambda: self._step_hooks.remove(hook)
+
+    # -- objects ------------------------------------------------------------------------------
+
+    def add_object(self, spec: catalogue.ObjectSpec, x: float, y: float, yaw: float = 0.0,
+                   z: float = 0.0) -> int:
+        """Place ``spec`` with its lowest point at height ``z``; return its body id."""
+        nominal = ObjectPhysics(spec.mass_kg, spec.friction)
+        physics = self.reality.object_physics(nominal, self._object_rng)
+        body = catalogue.spawn(self.client, spec, (x, y, z), yaw, mass_kg=physics.mass_kg,
+                               friction=physics.friction, com_offset=physics.com_offset_m)
+        self.objects[body] = PlacedObject(spec, body, physics)
+        return body
+
+    def remove_object(self, body: int) -> None:
+        """Take an object out of the scene."""
+        p.removeBody(body, physicsClientId=self.client)
+        del self.objects[body]
+
+    def object_position(self, body: int) -> np.ndarray:
+        """Return the true position of an object's frame (ground truth, for scoring)."""
+        com, orientation = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        offset = np.asarray(self.objects[body].physics.com_offset_m)
+        R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        return np.asarray(com) - R @ offset
+
+    def object_aabb(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        """Return the true axis-aligned bounds (min, max) of an object."""
+        lo, hi = p.getAABB(body, physicsClientId=self.client)
+        return np.array(lo), np.array(hi)
+
+    def bin_of(self, body: int) -> Bin | None:
+        """Return the bin an object lies in, or None."""
+        lo, hi = self.object_aabb(body)
+        centre = (lo + hi) / 2
+        return next((b for b in self.bins if b.contains(centre)), None)
+
+    def settle(self, seconds: float = 1.0) -> None:
+        """Let dropped objects come to rest."""
+        self.wait(seconds)
+
+    # -- sensing ------------------------------------------------------------------------------
+
+    def camera_transform_model(self) -> np.ndarray:
+        """Return T_world_camera (optical frame) as the robot's kinematics put it."""
+        return self.robot.link_transform("head_rgbd_sensor_link") @ T_LINK_OPTICAL
+
+    def capture(self) -> Frame:
+        """Render the head camera as the real sensor would report it.
+
+        The frame's ``T_world_camera`` is where the kinematics put the camera; the picture is
+        rendered from where the camera really is (after extrinsic error), with the reality's
+        image effects applied.
+        """
+        T_model = self.camera_transform_model()
+        T_true = self.reality.camera_pose(T_model)
+        light = self.reality.light_direction(np.array([0.4, -0.3, 1.0]))
+        frame = render(self.client, self.intrinsics, T_true, self.time_s, tuple(light))
+        depth = self.reality.depth(frame.depth_m, self.intrinsics, self._noise_rng)
+        rgb = self.reality.rgb(frame.rgb, self._noise_rng)
+        return Frame(rgb, depth, frame.segmentation, self.intrinsics, T_model, self.time_s)
+
+    def measured_joints(self) -> dict[str, float]:
+        """Return the joint encoders' readings: true positions less the unseen settling error."""
+        q = self.robot.positions()
+        return {j: v - self._joint_offsets.get(j, 0.0) for j, v in q.items()}
+
+    def measured_gripper_width(self) -> float:
+        """Return the jaw opening the finger encoders report."""
+        q = self.measured_joints()
+        return q["finger_l"] + q["finger_r"]
+
+    # -- motion -------------------------------------------------------------------------------
+
+    def teleport_base(self, pose: Sequence[float]) -> None:
+        """Put the base at ``pose`` (x, y, yaw) at once, and tell the tracker (set-up only)."""
+        self.robot.reset(dict(zip(BASE_JOINTS, pose, strict=True)))
+        self.tracker.reset(pose)
+
+    def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0,
+                    tolerance: float = 2e-3) -> None:
+        """Drive arm, head and torso joints to commanded ``targets`` and wait until they arrive.
+
+        The reality decides where the joints really settle; the encoders report the command.
+        Raises MotionTimeout when they have not arrived after ``timeout_s``.
+        """
+        self._latency()
+        commanded = dict(targets)
+        if "arm_lift" in commanded:
+            commanded.setdefault("torso_lift", commanded["arm_lift"] / 2)
+        reached = {j: float(np.clip(q, *JOINT_LIMITS[j]))
+                   for j, q in self.reality.joint_targets(commanded, self._motion_rng).items()}
+        for joint, q in commanded.items():
+            self._joint_offsets[joint] = reached[joint] - q
+        self.robot.hold(reached)
+        self._wait_for(reached, timeout_s, tolerance)
+
+    def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
+        """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
+
+        The reality decides how far the base really goes; odometry (and so the tracker)
+        records the commanded motion. Raises MotionTimeout when the base does not arrive.
+        """
+        self._latency()
+        delta = np.asarray(delta, dtype=float)
+        executed = self.reality.base_motion(delta, self._motion_rng)
+        goal = compose_planar(self.robot.base_pose(), executed)
+        current_yaw = self.robot.position("base_yaw")
+        goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
+        targets = dict(zip(BASE_JOINTS, goal, strict=True))
+        self.robot.hold(targets)
+        self.tracker.predict(delta)
+        self._wait_for(targets, timeout_s, 1e-4)
+
+    def command_gripper(self, width_m: float, timeout_s: float = 3.0) -> float:
+        """Drive the jaws towards ``width_m`` (force-limited) until they stop; return the
+        measured width. Closing on an object stops the jaws early: that is not an error."""
+        self._latency()
+        half = float(np.clip(width_m / 2, 0.0, 0.0675))
+        self.robot.hold({"finger_l": half, "finger_r": half})
+        last, still = self.robot.gripper_width(), 0
+        for _ in range(round(timeout_s / TIME_STEP_S)):
+            self.step()
+            width = self.robot.gripper_width()
+            still = still + 1 if abs(width - last) < 2e-6 else 0
+            last = width
+            if abs(width - 2 * half) < 1e-3 or still > 24:
+                break
+        return self.measured_gripper_width()
+
+    def _wait_for(self, targets: Mapping[str, float], timeout_s: float, tolerance: float) -> None:
+        names = [n for n in targets if n not in FINGER_JOINTS]
+        goal = np.array([targets[n] for n in names])
+        for _ in range(round(timeout_s / TIME_STEP_S)):
+            self.step()
+            q = self.robot.positions(names)
+            if np.max(np.abs(np.array([q[n] for n in names]) - goal)) < tolerance:
+                return
+        raise MotionTimeout(f"joints {names} did not reach their targets in {timeout_s:.0f} s")
+
+    def _latency(self) -> None:
+        delay = self.reality.latency_s(self._motion_rng)
+        if delay > 0:
+            self.wait(delay)
+
+    def _drive_jaw_arc(self) -> None:
+        radius, neutral = self._arc_radius, self._arc_neutral
+        q = self.robot.positions(FINGER_JOINTS)
+        rise = {}
+        for finger, arc in zip(FINGER_JOINTS, ARC_JOINTS, strict=True):
+            d = min(abs(q[finger] - neutral), radius)
+            rise[arc] = -(radius - np.sqrt(radius**2 - d**2))
+        self.robot.hold(rise)
+
+    # -- truth for scoring ------------------------------------------------------------------
+
+    def tcp_transform(self) -> np.ndarray:
+        """Return the true T_world_tcp of the grasp point between the finger pads."""
+        return self.robot.link_transform("hand_tcp_link")
+
+    def base_transform(self) -> np.ndarray:
+        """Return the true T_world_base."""
+        x, y, yaw = self.robot.base_pose()
+        return planar(x, y, yaw)
