@@ -30,6 +30,9 @@ MAX_VELOCITY = {
 MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
              "arm_lift": 2000.0, "finger_l": 20.0, "finger_r": 20.0}
 DEFAULT_FORCE = 300.0
+POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
+"""The jaw arc follows the fingers within a step or two; other joints use DEFAULT_GAIN."""
+DEFAULT_GAIN = 0.3
 
 STOW = {
     "arm_lift": 0.0, "arm_flex": 0.0, "arm_roll": -1.57, "wrist_flex": -1.57, "wrist_roll": 0.0,
@@ -82,7 +85,7 @@ class Robot:
                 self.body, self.joints[name], p.POSITION_CONTROL,
                 targetPosition=float(np.clip(q, lo, hi)),
                 maxVelocity=MAX_VELOCITY[name], force=MAX_FORCE.get(name, DEFAULT_FORCE),
-                positionGain=0.3, physicsClientId=self.client,
+                positionGain=POSITION_GAIN.get(name, DEFAULT_GAIN), physicsClientId=self.client,
             )
 
     def link_transform(self, link: str) -> np.ndarray:
