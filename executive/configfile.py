@@ -46,6 +46,9 @@ class Node:
     line: int
     column: int
     path: str
+    key_line: int = 0
+    key_column: int = 0
+    """Where this node's key stands in its parent mapping (0 when it has none)."""
 
     def problem(self, message: str) -> Problem:
         """Return a Problem located at this node."""
@@ -87,19 +90,21 @@ def loads(text: str, name: str = "<string>") -> Node:
     return _convert(root, name, "")
 
 
-def _convert(node: yaml.Node, name: str, path: str) -> Node:
+def _convert(node: yaml.Node, name: str, path: str, key: yaml.Node | None = None) -> Node:
     line, col = node.start_mark.line + 1, node.start_mark.column + 1
+    key_at = (key.start_mark.line + 1, key.start_mark.column + 1) if key is not None else (0, 0)
     if isinstance(node, yaml.MappingNode):
         items = {}
         for key_node, value_node in node.value:
-            key = str(key_node.value)
-            items[key] = _convert(value_node, name, f"{path}.{key}" if path else key)
-        return Node(items, name, line, col, path)
+            child = str(key_node.value)
+            items[child] = _convert(value_node, name, f"{path}.{child}" if path else child,
+                                    key_node)
+        return Node(items, name, line, col, path, *key_at)
     if isinstance(node, yaml.SequenceNode):
         values = [_convert(v, name, f"{path}[{i}]") for i, v in enumerate(node.value)]
-        return Node(values, name, line, col, path)
+        return Node(values, name, line, col, path, *key_at)
     value = yaml.SafeLoader(" ").construct_object(node) if node.tag else node.value
-    return Node(value, name, line, col, path)
+    return Node(value, name, line, col, path, *key_at)
 
 
 def unknown_keys(node: Node, allowed: Iterable[str]) -> list[Problem]:
@@ -111,7 +116,8 @@ def unknown_keys(node: Node, allowed: Iterable[str]) -> list[Problem]:
         if key not in allowed:
             close = difflib.get_close_matches(key, allowed, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else f"; expected one of {allowed}"
-            problems.append(Problem(child.file, child.line, child.column, child.path,
+            problems.append(Problem(child.file, child.key_line or child.line,
+                                    child.key_column or child.column, child.path,
                                     f"unknown key '{key}'{hint}"))
     return problems
 

@@ -6,9 +6,9 @@ effects:
   - type: depth_noise
     params: {sigma_center_mm: 2.0, sigma_corner_mm: 10.0, per_metre_mm: 4.0}
   - type: camera_extrinsic_error
-    params: {sigma_deg: 0.15, sigma_mm: 1.5}
+    params: {sigma_deg: 0.12, sigma_mm: 1.2}
   - type: base_motion_error
-    params: {per_metre: 0.015, per_rad: 0.006, per_metre_yaw_rad: 0.002, floor_mm: 0.5}
+    params: {per_metre: 0.015, per_rad: 0.005, per_metre_yaw_rad: 0.002, floor_mm: 0.5}
   - type: joint_error
     params: {sigma_deg: 0.15}
   - type: arm_height_error

@@ -32,7 +32,7 @@ class BaseMotionError(Effect):
         "floor_mm": (0.0, 5.0),
         "floor_deg": (0.0, 0.5),
     }
-    defaults = {"per_metre": 0.015, "per_rad": 0.006, "per_metre_yaw_rad": 0.002,
+    defaults = {"per_metre": 0.015, "per_rad": 0.005, "per_metre_yaw_rad": 0.002,
                 "floor_mm": 0.5, "floor_deg": 0.05}
     source = __doc__
 

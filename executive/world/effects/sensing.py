@@ -50,13 +50,13 @@ class CameraExtrinsicError(Effect):
     """A calibration error of the head camera: a fixed rotation and offset per episode.
 
     Source: hand-eye calibration of head cameras is typically good to a few tenths of a degree
-    and a few mm; the prior spans up to 1 deg and 10 mm. The defaults (0.15 deg, 1.5 mm) are
+    and a few mm; the prior spans up to 1 deg and 10 mm. The defaults (0.12 deg, 1.2 mm) are
     what the cylinder controller's 4.0 mm of Dex-Net MM Table I leaves room for.
     """
 
     name = "camera_extrinsic_error"
     prior = {"sigma_deg": (0.0, 1.0), "sigma_mm": (0.0, 10.0)}
-    defaults = {"sigma_deg": 0.15, "sigma_mm": 1.5}
+    defaults = {"sigma_deg": 0.12, "sigma_mm": 1.2}
     source = __doc__
 
     def reset(self, rng: np.random.Generator) -> None:
