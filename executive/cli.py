@@ -119,6 +119,29 @@ def _table_snapshot(result: dict) -> Table:
     return table
 
 
+def _cmd_effects(args: argparse.Namespace) -> dict:
+    from .world.effects import BUILTIN
+
+    reality = _reality(args)
+    return {"effects": [{"name": name, "class": cls.__name__,
+                         "params": {k: {"default": cls(**{}).params[k], "prior": list(v)}
+                                    for k, v in cls.prior.items()},
+                         "source": " ".join((cls.__doc__ or "").split())}
+                        for name, cls in BUILTIN.items()],
+            "reality": list(reality.names)}
+
+
+def _table_effects(result: dict) -> Table:
+    table = Table(title=f"Reality effects (in force now: {', '.join(result['reality']) or 'none'})")
+    for column in ("effect", "parameter", "default", "prior range"):
+        table.add_column(column)
+    for effect in result["effects"]:
+        for i, (name, p) in enumerate(effect["params"].items()):
+            table.add_row(effect["name"] if i == 0 else "", name, f"{p['default']:g}",
+                          f"[{p['prior'][0]:g}, {p['prior'][1]:g}]")
+    return table
+
+
 def _cmd_check(args: argparse.Namespace) -> dict:
     from .experiments.speed import speed
 
@@ -135,6 +158,7 @@ WORLD_COMMANDS = {
     "objects": (_cmd_objects, _table_objects, "the object catalogue"),
     "speed": (_cmd_speed, _table_speed, "realtime factor of a pick-and-place, ms per frame"),
     "snapshot": (_cmd_snapshot, _table_snapshot, "a picture of what the robot sees"),
+    "effects": (_cmd_effects, _table_effects, "the reality effects, their defaults and priors"),
     "check": (_cmd_check, _table_speed, "build the world and run one pick-and-place"),
 }
 
