@@ -9,12 +9,12 @@ from executive.world.objects import (
     BENCHMARK,
     CLASSES,
     MACHINE_SHOP,
-    MAX_PARTS,
     ObjectSpec,
     Part,
     by_id,
     spawn,
 )
+from executive.world.shapes import MAX_PARTS
 
 ALL = MACHINE_SHOP + BENCHMARK
 GRIPPER_OPENING_M = 0.135

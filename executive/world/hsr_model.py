@@ -42,10 +42,9 @@ BASE_RADIUS_M = 0.215
 ARM_LIFT_ORIGIN_Z_M = 0.340
 ARM_FLEX_OFFSET_M = (0.141, 0.078)
 UPPER_ARM_M = 0.345
-WRIST_TO_TCP_M = 0.05 + 0.075 + 0.085
-"""Wrist flex axis to the grasp point between the finger pads."""
-
 FINGER_LENGTH_M = 0.09
+TCP_FROM_PALM_M = 0.085
+"""The grasp point: between the finger pads, 5 mm above the finger tips."""
 
 
 @dataclass(frozen=True)
@@ -143,7 +142,7 @@ def hsr_urdf() -> str:
         _joint("finger_r_arc", "prismatic", "hand_palm_link", "finger_r_arc_link", (0, 0, 0)),
         _joint("finger_l", "prismatic", "finger_l_arc_link", "finger_l_link", (0, 0, 0), "0 1 0"),
         _joint("finger_r", "prismatic", "finger_r_arc_link", "finger_r_link", (0, 0, 0), "0 -1 0"),
-        _joint("hand_tcp", "fixed", "hand_palm_link", "hand_tcp_link", (0, 0, 0.075)),
+        _joint("hand_tcp", "fixed", "hand_palm_link", "hand_tcp_link", (0, 0, TCP_FROM_PALM_M)),
     ]
     # One element a line: pybullet's XML reader fails on very long lines.
     return "\n".join(['<?xml version="1.0"?>', '<robot name="hsr">', *parts, "</robot>"])

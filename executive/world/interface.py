@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import planar
-from .camera import Intrinsics
+from .camera import Frame, Intrinsics
 from .robot import BASE_JOINTS, forward_kinematics
 from .world import World
 
@@ -60,7 +60,10 @@ class RobotInterface:
 
     def capture(self) -> Observation:
         """Return a camera frame; its pose comes from the believed base and the encoders."""
-        frame = self._world.capture()
+        return self.observation_of(self._world.capture())
+
+    def observation_of(self, frame: Frame) -> Observation:
+        """Return what the robot sees of a rendered frame: no segmentation, believed pose."""
         T_world_base_true = self._world.base_transform()
         T_base_camera = np.linalg.inv(T_world_base_true) @ frame.T_world_camera
         x, y, yaw = self.base_pose()

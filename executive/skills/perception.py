@@ -1,0 +1,137 @@
+"""Perception: object instances from an RGB-D frame, standing on the floor.
+
+The floor is found by fitting a plane to the depth points (RANSAC), so a small camera
+calibration error does not lift the floor into "objects"; what stands more than a few millimetres
+above it, inside the workspace and outside the robot's own footprint, is split into connected
+regions, one per object (the objects are singulated).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from ..geometry import apply
+from ..world.camera import deproject
+from ..world.interface import Observation
+
+MIN_HEIGHT_M = 0.005
+MIN_AREA_PX = 40
+ROBOT_CLEARANCE_M = 0.32
+"""Points this close to the base centre belong to the robot itself."""
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One object instance seen in a frame. Positions are in the world frame the robot
+    believes (tracker base pose and encoders)."""
+
+    mask: np.ndarray = field(repr=False)
+    points: np.ndarray = field(repr=False)
+    centroid: np.ndarray
+    height_m: float
+    bbox_px: tuple[int, int, int, int]
+    label: str | None = None
+    confidence: float = 0.0
+
+    def with_label(self, label: str, confidence: float) -> Detection:
+        """Return a copy carrying a class label and its confidence."""
+        return Detection(self.mask, self.points, self.centroid, self.height_m, self.bbox_px,
+                         label, confidence)
+
+    @property
+    def footprint(self) -> np.ndarray:
+        """Return the (N, 2) floor-plane coordinates of the object's points."""
+        return self.points[:, :2]
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A plane n . x = d with unit normal n pointing up."""
+
+    normal: np.ndarray
+    offset: float
+
+    def height(self, points: np.ndarray) -> np.ndarray:
+        """Return each point's signed height above the plane."""
+        return points @ self.normal - self.offset
+
+
+def fit_floor(points: np.ndarray, rng: np.random.Generator, iterations: int = 60,
+              tolerance_m: float = 0.006) -> Plane:
+    """Return the dominant near-horizontal plane of ``points`` (N, 3), by RANSAC then a
+    least-squares refit on its inliers. Raises ValueError with fewer than 3 points."""
+    if len(points) < 3:
+        raise ValueError("a plane needs at least three points")
+    best, best_count = Plane(np.array([0.0, 0.0, 1.0]), 0.0), -1
+    for _ in range(iterations):
+        a, b, c = points[rng.choice(len(points), 3, replace=False)]
+        normal = np.cross(b - a, c - a)
+        norm = np.linalg.norm(normal)
+        if norm < 1e-9:
+            continue
+        normal = normal / norm * np.sign(normal[2] or 1.0)
+        if normal[2] < 0.95:  # the floor is level to within ~18 deg
+            continue
+        plane = Plane(normal, float(normal @ a))
+        count = int(np.sum(np.abs(plane.height(points)) < tolerance_m))
+        if count > best_count:
+            best, best_count = plane, count
+    inliers = points[np.abs(best.height(points)) < tolerance_m]
+    if len(inliers) < 3:
+        return best
+    centre = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centre, full_matrices=False)[2][-1]
+    normal = normal * np.sign(normal[2])
+    return Plane(normal, float(normal @ centre))
+
+
+def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float, float]],
+            base_xy: np.ndarray, rng: np.random.Generator) -> list[Detection]:
+    """Return the objects standing on the floor inside ``workspace`` ((x0, x1), (y0, y1)).
+
+    Depth is median-filtered first (the Xtion's noise is per pixel); a region is an object when
+    it covers at least MIN_AREA_PX pixels more than MIN_HEIGHT_M above the fitted floor.
+    """
+    depth = cv2.medianBlur(obs.depth_m.astype(np.float32), 5).astype(np.float64)
+    valid = depth > 0
+    points = apply(obs.T_world_camera, deproject(depth, obs.intrinsics)).reshape(
+        depth.shape + (3,))
+    sample = points[valid][:: max(1, valid.sum() // 4000)]
+    floor = fit_floor(sample, rng)
+    height = floor.height(points.reshape(-1, 3)).reshape(depth.shape)
+    (x0, x1), (y0, y1) = workspace
+    inside = ((points[..., 0] > x0) & (points[..., 0] < x1) & (points[..., 1] > y0)
+              & (points[..., 1] < y1)
+              & (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
+                 > ROBOT_CLEARANCE_M))
+    mask = (valid & inside & (height > MIN_HEIGHT_M) & (height < 0.4)).astype(np.uint8)
+    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    detections = []
+    for index in range(1, count):
+        if stats[index, cv2.CC_STAT_AREA] < MIN_AREA_PX:
+            continue
+        region = labels == index
+        pts = points[region]
+        u, v, w, h = (int(stats[index, k]) for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP,
+                                                       cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
+        top = float(np.percentile(height[region], 95))
+        detections.append(Detection(region, pts, pts.mean(axis=0), top, (u, v, u + w, v + h)))
+    return detections
+
+
+def nearest(detections: list[Detection], xy: np.ndarray) -> Detection | None:
+    """Return the detection whose centroid is nearest ``xy`` on the floor, or None."""
+    if not detections:
+        return None
+    return min(detections, key=lambda d: float(np.hypot(*(d.centroid[:2] - xy))))
+
+
+def missing_fraction(obs: Observation) -> float:
+    """Return the fraction of pixels with no depth in the central half of the image."""
+    h, w = obs.depth_m.shape
+    centre = obs.depth_m[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
+    return float(np.mean(centre <= 0))

@@ -1,0 +1,1 @@
+"""Training the project's models on simulated data: each a seeded, reproducible command."""
