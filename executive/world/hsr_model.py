@@ -20,7 +20,7 @@ from pathlib import Path
 JOINT_LIMITS: dict[str, tuple[float, float]] = {
     "base_x": (-10.0, 10.0),
     "base_y": (-10.0, 10.0),
-    "base_yaw": (-6.2832, 6.2832),
+    "base_yaw": (-100.0, 100.0),  # turns freely; the limit only keeps the solver bounded
     "torso_lift": (0.0, 0.345),
     "head_pan": (-3.84, 1.75),
     "head_tilt": (-1.57, 0.52),

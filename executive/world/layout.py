@@ -17,7 +17,7 @@ BIN_COLOURS = {
     "tool": (0.8, 0.1, 0.1, 1), "tube": (0.1, 0.3, 0.8, 1), "box": (0.6, 0.45, 0.25, 1),
     "3d_print": (0.9, 0.2, 0.8, 1), "scrap": (0.35, 0.35, 0.35, 1),
 }
-BIN_INNER_M = 0.36
+BIN_INNER_M = 0.30
 BIN_WALL_M = 0.01
 BIN_HEIGHT_M = 0.18
 
@@ -58,13 +58,16 @@ def build_floor(client: int) -> int:
     return floor
 
 
+def bin_centres() -> dict[str, tuple[float, float]]:
+    """Return the floor position of each class's bin: a row behind the robot's start (the map
+    the robot is given)."""
+    return {cls: (-0.75, (i - 2) * 0.45) for i, cls in enumerate(BIN_CLASSES)}
+
+
 def build_bins(client: int) -> tuple[Bin, ...]:
-    """Add one bin per class in a row behind the robot; return them in BIN_CLASSES order."""
-    bins = []
-    for i, cls in enumerate(BIN_CLASSES):
-        center = (-0.75, (i - 2) * 0.45)
-        bins.append(Bin(cls, center, _bin_body(client, center, BIN_COLOURS[cls])))
-    return tuple(bins)
+    """Add one bin per class at bin_centres(); return them in BIN_CLASSES order."""
+    return tuple(Bin(cls, centre, _bin_body(client, centre, BIN_COLOURS[cls]))
+                 for cls, centre in bin_centres().items())
 
 
 def _bin_body(client: int, center: tuple[float, float], rgba) -> int:

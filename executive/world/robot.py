@@ -27,8 +27,14 @@ MAX_VELOCITY = {
     "wrist_flex": 1.2, "wrist_roll": 1.5, "finger_l": 0.1, "finger_r": 0.1,
     "finger_l_arc": 0.2, "finger_r_arc": 0.2,
 }
+MAX_ACCELERATION = {
+    "base_x": 0.4, "base_y": 0.4, "base_yaw": 0.8, "torso_lift": 0.3, "head_pan": 3.0,
+    "head_tilt": 3.0, "arm_lift": 0.4, "arm_flex": 2.0, "arm_roll": 3.0, "wrist_flex": 3.0,
+    "wrist_roll": 3.0,
+}
+"""Limits of the smooth trajectories the world drives joints along (units per s^2)."""
 MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
-             "arm_lift": 2000.0, "finger_l": 20.0, "finger_r": 20.0}
+             "arm_lift": 2000.0, "finger_l": 30.0, "finger_r": 30.0}
 DEFAULT_FORCE = 300.0
 POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
 """The jaw arc follows the fingers within a step or two; other joints use DEFAULT_GAIN."""
@@ -56,8 +62,10 @@ class Robot:
                 self.joints[info[1].decode()] = index
         self.movable = tuple(self.joints)
         for link in ("finger_l_link", "finger_r_link"):
+            # Friction anchors keep a held object from creeping out of the jaws, a known
+            # drift of pybullet grasps under gravity.
             p.changeDynamics(self.body, self.links[link], lateralFriction=1.5,
-                             spinningFriction=0.01, physicsClientId=client)
+                             spinningFriction=0.02, frictionAnchor=1, physicsClientId=client)
         self.reset(STOW)
 
     def reset(self, positions: Mapping[str, float]) -> None:
@@ -87,6 +95,18 @@ class Robot:
                 maxVelocity=MAX_VELOCITY[name], force=MAX_FORCE.get(name, DEFAULT_FORCE),
                 positionGain=POSITION_GAIN.get(name, DEFAULT_GAIN), physicsClientId=self.client,
             )
+
+    def track(self, targets: Mapping[str, float]) -> None:
+        """Set the named joints' position targets in one call, for following a trajectory
+        whose own shape limits velocity and acceleration."""
+        names = list(targets)
+        p.setJointMotorControlArray(
+            self.body, [self.joints[n] for n in names], p.POSITION_CONTROL,
+            targetPositions=[float(targets[n]) for n in names],
+            forces=[MAX_FORCE.get(n, DEFAULT_FORCE) for n in names],
+            positionGains=[POSITION_GAIN.get(n, DEFAULT_GAIN) for n in names],
+            physicsClientId=self.client,
+        )
 
     def link_transform(self, link: str) -> np.ndarray:
         """Return T_world_link of the named link's frame."""

@@ -19,17 +19,34 @@ from .effects import ObjectPhysics
 from .hsr_model import JOINT_LIMITS
 from .layout import Bin, build_bins, build_floor
 from .reality import NOMINAL, Reality
-from .robot import ARC_JOINTS, BASE_JOINTS, FINGER_JOINTS, Robot
+from .robot import ARC_JOINTS, BASE_JOINTS, FINGER_JOINTS, MAX_ACCELERATION, MAX_VELOCITY, Robot
 from .tracker import BaseTracker
 
 TIME_STEP_S = 1.0 / 240.0
-SOLVER_ITERATIONS = 60
+SOLVER_ITERATIONS = 100
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
 
 
 class MotionTimeout(RuntimeError):
     """A commanded motion did not reach its target in the time allowed."""
+
+
+class DeadlineExceeded(RuntimeError):
+    """The robot's clock passed the deadline set for the current stage."""
+
+
+def minimum_jerk(tau: np.ndarray | float) -> np.ndarray | float:
+    """Return the minimum-jerk progress s(tau) in [0, 1] for tau in [0, 1]."""
+    tau = np.clip(tau, 0.0, 1.0)
+    return tau**3 * (10 - 15 * tau + 6 * tau**2)
+
+
+def trajectory_duration(delta: np.ndarray, v_max: np.ndarray, a_max: np.ndarray) -> float:
+    """Return how long a minimum-jerk move of ``delta`` takes within the limits (peak speed
+    1.875 delta / T, peak acceleration 5.77 delta / T^2)."""
+    d = np.abs(delta)
+    return float(max(0.05, np.max(1.875 * d / v_max), np.max(np.sqrt(5.774 * d / a_max))))
 
 
 @dataclass(frozen=True)
@@ -72,6 +89,7 @@ class World:
         self._arc_radius = reality.jaw_arc_radius_m()
         self._arc_neutral = reality.jaw_arc_neutral_m()
         self._step_hooks: list[Callable[[World], None]] = []
+        self.deadline_s: float | None = None
 
     def close(self) -> None:
         """Disconnect the pybullet client."""
@@ -87,8 +105,13 @@ class World:
     # -- time ---------------------------------------------------------------------------------
 
     def step(self, n: int = 1) -> None:
-        """Advance physics by ``n`` fixed steps."""
+        """Advance physics by ``n`` fixed steps.
+
+        Raises DeadlineExceeded when the clock passes ``deadline_s`` (if set).
+        """
         for _ in range(n):
+            if self.deadline_s is not None and self.time_s > self.deadline_s:
+                raise DeadlineExceeded(f"the robot's clock passed {self.deadline_s:.1f} s")
             if self._arc_radius is not None:
                 self._drive_jaw_arc()
             p.stepSimulation(physicsClientId=self.client)
@@ -115,6 +138,9 @@ class World:
         physics = self.reality.object_physics(nominal, self._object_rng)
         body = catalogue.spawn(self.client, spec, (x, y, z), yaw, mass_kg=physics.mass_kg,
                                friction=physics.friction, com_offset=physics.com_offset_m)
+        # Resting objects sleep until touched: a floor of sleeping objects costs nothing a step.
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
+                         physicsClientId=self.client)
         self.objects[body] = PlacedObject(spec, body, physics)
         return body
 
@@ -198,8 +224,7 @@ class World:
                    for j, q in self.reality.joint_targets(commanded, self._motion_rng).items()}
         for joint, q in commanded.items():
             self._joint_offsets[joint] = reached[joint] - q
-        self.robot.hold(reached)
-        self._wait_for(reached, timeout_s, tolerance)
+        self._follow(reached, timeout_s, tolerance)
 
     def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
         """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
@@ -214,9 +239,8 @@ class World:
         current_yaw = self.robot.position("base_yaw")
         goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
         targets = dict(zip(BASE_JOINTS, goal, strict=True))
-        self.robot.hold(targets)
         self.tracker.predict(delta)
-        self._wait_for(targets, timeout_s, 1e-4)
+        self._follow(targets, timeout_s, 1e-4)
 
     def command_gripper(self, width_m: float, timeout_s: float = 3.0) -> float:
         """Drive the jaws towards ``width_m`` (force-limited) until they stop; return the
@@ -234,10 +258,29 @@ class World:
                 break
         return self.measured_gripper_width()
 
-    def _wait_for(self, targets: Mapping[str, float], timeout_s: float, tolerance: float) -> None:
+    def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float) -> None:
+        """Drive joints along a minimum-jerk trajectory to ``targets``, then wait until they
+        are within ``tolerance``. Raises MotionTimeout after ``timeout_s``."""
         names = [n for n in targets if n not in FINGER_JOINTS]
+        start = self.robot.positions(names)
+        q0 = np.array([start[n] for n in names])
         goal = np.array([targets[n] for n in names])
-        for _ in range(round(timeout_s / TIME_STEP_S)):
+        limits = [(MAX_VELOCITY[n], MAX_ACCELERATION.get(n, 2.0)) for n in names]
+        duration = trajectory_duration(goal - q0, *np.array(limits).T)
+        steps = round(duration / TIME_STEP_S)
+        if steps * TIME_STEP_S > timeout_s:
+            raise MotionTimeout(f"joints {names} need {duration:.1f} s, more than "
+                                f"{timeout_s:.0f} s allowed")
+        for k in range(1, steps + 1, 2):
+            via = q0 + (goal - q0) * minimum_jerk(k / steps)
+            self.robot.track(dict(zip(names, via, strict=True)))
+            self.step(2)
+        self.robot.hold(dict(zip(names, goal, strict=True)))
+        self._wait_for(names, goal, timeout_s - steps * TIME_STEP_S, tolerance)
+
+    def _wait_for(self, names: list[str], goal: np.ndarray, timeout_s: float,
+                  tolerance: float) -> None:
+        for _ in range(max(1, round(timeout_s / TIME_STEP_S))):
             self.step()
             q = self.robot.positions(names)
             if np.max(np.abs(np.array([q[n] for n in names]) - goal)) < tolerance:

@@ -1,0 +1,201 @@
+"""The declutter stages as skills: perceive, choose, plan, align, grasp, verify, transport,
+drop and return. Each works through a RobotInterface and raises SkillFailure with what the
+robot observed when it cannot do its job."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..world.interface import Observation, RobotInterface
+from ..world.layout import workspace_bounds
+from ..world.world import MotionTimeout
+from . import control
+from .classify import AppearanceClassifier
+from .control import GraspPose
+from .failures import SkillFailure
+from .grasping import GraspCandidate, GraspPlanner, NoGrasp
+from .perception import Detection, missing_fraction, nearest, segment
+
+SURVEY_TILT_DEG = 34.0
+"""Optical axis from vertical for the survey view from home: the whole workspace in view."""
+EMPTY_JAWS_M = 0.003
+"""A closed gripper narrower than this holds nothing."""
+LIFT_CHECK_M = 0.30
+HOLD_CHECK_S = 5.0
+RELOCATE_TOLERANCE_M = 0.06
+DEPTH_HOLE_FRACTION = 0.2
+HOME = np.zeros(3)
+BIN_LANE_M = 0.6
+DROP_HEIGHT_M = 0.30
+"""Grasp-point height when the jaws open over a bin (rims stand 0.18 m high)."""
+"""The base drives to this far in front of a bin's centre before stepping up to it."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What a survey found: labelled detections and the frame they came from."""
+
+    detections: tuple[Detection, ...]
+    observation: Observation
+
+
+def survey_posture(tilt_deg: float = SURVEY_TILT_DEG) -> dict[str, float]:
+    """Return the arm-up, head-down posture for a view ``tilt_deg`` from vertical."""
+    return {**control.LOOK, "head_tilt": -np.deg2rad(90.0 - tilt_deg)}
+
+
+def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random.Generator,
+         ignore: Sequence[np.ndarray] = (), tilt_deg: float = SURVEY_TILT_DEG) -> Scene:
+    """Capture a frame and return the labelled objects in it, less those near ``ignore``.
+
+    Raises SkillFailure camera.depth_hole when the frame is missing depth in its centre, and
+    perceive.empty when no object is seen.
+    """
+    robot.move_joints(survey_posture(tilt_deg))
+    obs = robot.capture()
+    hole = missing_fraction(obs)
+    if hole > DEPTH_HOLE_FRACTION:
+        raise SkillFailure("camera.depth_hole",
+                           f"{hole:.0%} of the central image has no depth")
+    found = segment(obs, workspace_bounds(), robot.base_pose()[:2], rng)
+    found = [d for d in found
+             if all(np.hypot(*(d.centroid[:2] - p[:2])) > 0.05 for p in ignore)]
+    if not found:
+        raise SkillFailure("perceive.empty", "no object stands on the workspace floor")
+    return Scene(tuple(classifier.label(d, obs.rgb) for d in found), obs)
+
+
+def choose_nearest(scene: Scene, robot: RobotInterface) -> Detection:
+    """Return the detection nearest the robot's base."""
+    choice = nearest(list(scene.detections), robot.base_pose()[:2])
+    assert choice is not None  # look() never returns an empty scene
+    return choice
+
+
+def plan(planner: GraspPlanner, detection: Detection, obs: Observation,
+         exclude: Sequence[GraspPose] = ()) -> GraspCandidate:
+    """Return the planner's best grasp. Raises SkillFailure plan.no_grasp when it has none."""
+    try:
+        return planner.plan(detection, obs, exclude)[0]
+    except NoGrasp as err:
+        raise SkillFailure("plan.no_grasp", str(err)) from None
+
+
+def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,
+          planner: GraspPlanner, classifier: AppearanceClassifier, rng: np.random.Generator,
+          exclude: Sequence[GraspPose] = ()) -> tuple[GraspCandidate, Detection]:
+    """Stand the graspable cylinder over the grasp, look again from close and refine it.
+
+    Returns the refined grasp and the close-up detection. Raises SkillFailure
+    control.base_error when the object is not near where it should be after the move,
+    perceive.misclassify when the close view disagrees with the first class, and
+    control.ik_fail when the grasp height is outside the arm lift's range.
+    """
+    robot.move_joints(control.LOOK)
+    control.align_cylinder(robot, candidate.pose.position[:2])
+    scene = look(robot, classifier, rng, tilt_deg=14.0)
+    close = nearest(list(scene.detections), candidate.pose.position[:2])
+    offset = float(np.hypot(*(close.centroid[:2] - detection.centroid[:2])))
+    if offset > RELOCATE_TOLERANCE_M:
+        raise SkillFailure("control.base_error", f"after the base move the object is "
+                           f"{offset * 1e3:.0f} mm from where it was seen")
+    if close.label != detection.label:
+        raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
+                           f"({close.confidence:.0%}), first view said {detection.label}")
+    refined = plan(planner, close, scene.observation, exclude)
+    lift = control.cylinder_lift(robot, refined.pose.z)
+    if not 0.0 <= lift <= 0.69:
+        raise SkillFailure("control.ik_fail", f"grasp height {refined.pose.z * 1e3:.0f} mm "
+                           f"needs arm lift {lift:.3f} m, outside [0, 0.69]")
+    control.align_cylinder(robot, refined.pose.position[:2])
+    return refined, close
+
+
+def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
+    """Open, descend in the cylinder posture, close; return the measured jaw width.
+
+    Raises SkillFailure grasp.collision when the hand is blocked on the way down and grasp.miss
+    when the jaws close on nothing.
+    """
+    pose = candidate.pose
+    robot.command_gripper(candidate.width_m)
+    roll = control.jaw_roll(pose.theta, robot.base_pose()[2])
+    above = {**control.CYLINDER_POSTURE, "wrist_roll": roll,
+             "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
+    robot.move_joints(above)
+    try:
+        robot.move_joints({**above, "arm_lift": control.cylinder_lift(robot, pose.z)},
+                          timeout_s=8.0)
+    except MotionTimeout:
+        robot.move_joints(above)
+        raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
+    width = robot.command_gripper(0.0)
+    if width < EMPTY_JAWS_M:
+        control.lift(robot, 0.1)
+        raise SkillFailure("grasp.miss", f"gripper closed to {width * 1e3:.1f} mm: "
+                           "nothing between the jaws")
+    return width
+
+
+def verify_lift(robot: RobotInterface) -> float:
+    """Lift 30 cm and hold 5 s (the paper's success test); return the jaw width after.
+
+    Raises SkillFailure grasp.slip when the jaws close on nothing during the hold.
+    """
+    control.lift(robot, LIFT_CHECK_M)
+    robot.wait(HOLD_CHECK_S)
+    width = robot.gripper_width()
+    if width < EMPTY_JAWS_M:
+        raise SkillFailure("grasp.slip", f"jaws closed to {width * 1e3:.1f} mm during the "
+                           f"{HOLD_CHECK_S:.0f} s hold: the object slipped out")
+    return width
+
+
+def transport(robot: RobotInterface, bin_xy: np.ndarray) -> float:
+    """Carry the held object over ``bin_xy``; return the jaw width on arrival.
+
+    The base drives along the lane in front of the bins, then up to the bin facing it, so it
+    never cuts a corner through a neighbouring bin. Raises SkillFailure transport.drop when the
+    jaws have closed on nothing on the way.
+    """
+    robot.move_joints({"arm_lift": control.CARRY_LIFT_M})
+    lane = np.array([bin_xy[0] + BIN_LANE_M, bin_xy[1], np.pi])
+    width = robot.gripper_width()
+    for leg in (lambda: control.go_to(robot, lane),
+                lambda: control.align_cylinder(robot, bin_xy)):
+        leg()
+        width = robot.gripper_width()
+        if width < EMPTY_JAWS_M:
+            raise SkillFailure("transport.drop", f"jaws closed to {width * 1e3:.1f} mm on the "
+                               "way to the bin: the object fell")
+    return width
+
+
+def drop(robot: RobotInterface) -> None:
+    """Lower the held object to just above the bin's rim, open the jaws and let it fall."""
+    robot.move_joints({"arm_lift": control.cylinder_lift(robot, DROP_HEIGHT_M)})
+    robot.command_gripper(0.135)
+    robot.wait(1.0)
+    robot.move_joints({"arm_lift": control.CARRY_LIFT_M})
+
+
+def return_home(robot: RobotInterface) -> None:
+    """Back away from whatever is in front, drive to the survey pose and correct the base
+    estimate there."""
+    back_off(robot, 0.2)
+    control.go_to(robot, HOME)
+    robot.localise()
+
+
+def back_off(robot: RobotInterface, distance_m: float = 0.15) -> None:
+    """Raise the arm and move the base straight back by ``distance_m``."""
+    robot.move_joints(control.LOOK)
+    robot.move_base((-distance_m, 0.0, 0.0))
+
+
+def bin_for(label: str, bins: dict[str, tuple[float, float]]) -> np.ndarray:
+    """Return the centre of the bin for class ``label``."""
+    return np.asarray(bins[label], dtype=float)
