@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/executive world check
+	$(BIN)/executive run missions/machine_shop.yaml
 
 test: $(STAMP)
 	$(BIN)/ruff check executive tests

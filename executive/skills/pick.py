@@ -23,6 +23,8 @@ SURVEY_TILT_DEG = 34.0
 """Optical axis from vertical for the survey view from home: the whole workspace in view."""
 EMPTY_JAWS_M = 0.003
 """A closed gripper narrower than this holds nothing."""
+STUCK_OPEN_M = 0.004
+"""Jaws that close less than this from their opening did not close at all."""
 LIFT_CHECK_M = 0.30
 HOLD_CHECK_S = 5.0
 RELOCATE_TOLERANCE_M = 0.06
@@ -132,11 +134,21 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
     except MotionTimeout:
         robot.move_joints(above)
         raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
+    return _close_on_object(robot, candidate)
+
+
+def _close_on_object(robot: RobotInterface, candidate: GraspCandidate) -> float:
+    """Close the jaws; return the width. Raises SkillFailure grasp.miss when they close on
+    nothing, grasp.collision when they cannot close at all (the hand sits on the object)."""
     width = robot.command_gripper(0.0)
     if width < EMPTY_JAWS_M:
         control.lift(robot, 0.1)
         raise SkillFailure("grasp.miss", f"gripper closed to {width * 1e3:.1f} mm: "
                            "nothing between the jaws")
+    if width > candidate.width_m - STUCK_OPEN_M:
+        control.lift(robot, 0.1)
+        raise SkillFailure("grasp.collision", f"jaws stayed open at {width * 1e3:.0f} mm: the "
+                           "fingers are on top of the object")
     return width
 
 
@@ -199,3 +211,32 @@ def back_off(robot: RobotInterface, distance_m: float = 0.15) -> None:
 def bin_for(label: str, bins: dict[str, tuple[float, float]]) -> np.ndarray:
     """Return the centre of the bin for class ``label``."""
     return np.asarray(bins[label], dtype=float)
+
+
+def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate, controller: str) -> float:
+    """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
+    descend, close; return the measured jaw width.
+
+    Raises SkillFailure grasp.collision when the hand is blocked, grasp.miss when the jaws
+    close on nothing.
+    """
+    pose = candidate.pose
+    robot.command_gripper(candidate.width_m)
+    above = GraspPose(pose.x, pose.y, pose.z + 0.1, pose.theta)
+    control.reach(robot, controller, above)
+    try:
+        control.reach(robot, controller, pose)
+    except MotionTimeout:
+        raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
+    return _close_on_object(robot, candidate)
+
+
+def release_and_retreat(robot: RobotInterface, back_off_m: float = 0.0) -> None:
+    """Open the jaws, raise the arm, back away by ``back_off_m`` and drive home: the safe
+    start for another attempt after a failure."""
+    robot.command_gripper(0.135)
+    robot.move_joints(control.LOOK)
+    if back_off_m > 0:
+        robot.move_base((-back_off_m, 0.0, 0.0))
+    control.go_to(robot, HOME)
+    robot.localise()

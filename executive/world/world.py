@@ -16,6 +16,7 @@ from ..geometry import compose_planar, planar
 from . import objects as catalogue
 from .camera import XTION, Frame, Intrinsics, render
 from .effects import ObjectPhysics
+from .faults import BASE_ERROR_M, MISS_RAISE_M, SLIPPERY_FRICTION, STALL_S, WorldFaults
 from .hsr_model import JOINT_LIMITS
 from .layout import Bin, build_bins, build_floor
 from .reality import NOMINAL, Reality
@@ -90,6 +91,8 @@ class World:
         self._arc_neutral = reality.jaw_arc_neutral_m()
         self._step_hooks: list[Callable[[World], None]] = []
         self.deadline_s: float | None = None
+        self.faults = WorldFaults()
+        self._slippery: dict[int, float] = {}
 
     def close(self) -> None:
         """Disconnect the pybullet client."""
@@ -187,10 +190,51 @@ class World:
         T_model = self.camera_transform_model()
         T_true = self.reality.camera_pose(T_model)
         light = self.reality.light_direction(np.array([0.4, -0.3, 1.0]))
-        frame = render(self.client, self.intrinsics, T_true, self.time_s, tuple(light))
+        if self.faults.take("empty_view"):
+            frame = self._render_without_objects(T_true, tuple(light))
+        else:
+            frame = render(self.client, self.intrinsics, T_true, self.time_s, tuple(light))
         depth = self.reality.depth(frame.depth_m, self.intrinsics, self._noise_rng)
+        if self.faults.take("depth_hole"):
+            h, w = depth.shape
+            depth[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4] = 0.0
         rgb = self.reality.rgb(frame.rgb, self._noise_rng)
         return Frame(rgb, depth, frame.segmentation, self.intrinsics, T_model, self.time_s)
+
+    def _render_without_objects(self, T_world_camera: np.ndarray, light) -> Frame:
+        poses = {b: p.getBasePositionAndOrientation(b, physicsClientId=self.client)
+                 for b in self.objects}
+        for body, (position, orientation) in poses.items():
+            p.resetBasePositionAndOrientation(body, (position[0], position[1], -50.0),
+                                              orientation, physicsClientId=self.client)
+        frame = render(self.client, self.intrinsics, T_world_camera, self.time_s, light)
+        for body, (position, orientation) in poses.items():
+            p.resetBasePositionAndOrientation(body, position, orientation,
+                                              physicsClientId=self.client)
+        return frame
+
+    def held_objects(self) -> list[int]:
+        """Return the objects touching both fingers (ground truth)."""
+        left, right = (self.robot.links[f"finger_{s}_link"] for s in "lr")
+        touching = {}
+        for link in (left, right):
+            for contact in p.getContactPoints(bodyA=self.robot.body, linkIndexA=link,
+                                              physicsClientId=self.client):
+                touching.setdefault(contact[2], set()).add(link)
+        return [b for b, links in touching.items() if len(links) == 2 and b in self.objects]
+
+    def _make_slippery(self) -> None:
+        for body in self.held_objects():
+            self._slippery[body] = self.objects[body].physics.friction
+            p.changeDynamics(body, -1, lateralFriction=SLIPPERY_FRICTION,
+                             physicsClientId=self.client)
+
+    def restore_friction(self) -> None:
+        """Give objects made slippery by a fault their friction back."""
+        for body, friction in self._slippery.items():
+            if body in self.objects:
+                p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=self.client)
+        self._slippery.clear()
 
     def measured_joints(self) -> dict[str, float]:
         """Return the joint encoders' readings: true positions less the unseen settling error."""
@@ -218,6 +262,9 @@ class World:
         """
         self._latency()
         commanded = dict(targets)
+        lifting = commanded.get("arm_lift", -1.0) > self.robot.position("arm_lift") + 0.05
+        if lifting and self.faults.take("slip"):
+            self._make_slippery()
         if "arm_lift" in commanded:
             commanded.setdefault("torso_lift", commanded["arm_lift"] / 2)
         reached = {j: float(np.clip(q, *JOINT_LIMITS[j]))
@@ -235,6 +282,10 @@ class World:
         self._latency()
         delta = np.asarray(delta, dtype=float)
         executed = self.reality.base_motion(delta, self._motion_rng)
+        if self.held_objects() and self.faults.take("drop"):
+            self._make_slippery()
+        if self.faults.take("base_error"):
+            executed = executed + np.array([0.0, BASE_ERROR_M, 0.0])
         goal = compose_planar(self.robot.base_pose(), executed)
         current_yaw = self.robot.position("base_yaw")
         goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
@@ -247,6 +298,11 @@ class World:
         measured width. Closing on an object stops the jaws early: that is not an error."""
         self._latency()
         half = float(np.clip(width_m / 2, 0.0, 0.0675))
+        closing_to_grasp = width_m < 0.005
+        if closing_to_grasp and self.faults.take("miss"):
+            # The hand rises unseen: the lift encoder keeps reading the old command.
+            self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + MISS_RAISE_M})
+            self._joint_offsets["arm_lift"] += MISS_RAISE_M
         self.robot.hold({"finger_l": half, "finger_r": half})
         last, still = self.robot.gripper_width(), 0
         for _ in range(round(timeout_s / TIME_STEP_S)):
@@ -289,6 +345,8 @@ class World:
 
     def _latency(self) -> None:
         delay = self.reality.latency_s(self._motion_rng)
+        if self.faults.take("stall"):
+            delay += STALL_S
         if delay > 0:
             self.wait(delay)
 

@@ -1,0 +1,21 @@
+"""Drop: open the jaws over the bin."""
+
+from __future__ import annotations
+
+from ..skills import pick
+from .stage import Stage
+
+
+class Drop(Stage):
+    """SUCCESS once the jaws are open over the bin."""
+
+    stage = "drop"
+    title = "drop into bin"
+    table_row = "drop"
+
+    def run(self) -> dict:
+        pick.drop(self.context.robot)
+        return {}
+
+    def describe(self, outputs: dict) -> str:
+        return "released into the bin"

@@ -1,0 +1,29 @@
+"""Grasp: descend and close the jaws on the planned grasp."""
+
+from __future__ import annotations
+
+from ..skills import pick
+from . import keys
+from .stage import Stage
+
+
+class Grasp(Stage):
+    """SUCCESS when the jaws close on something; FAILURE grasp.miss (closed on nothing) or
+    grasp.collision (blocked on the way down)."""
+
+    stage = "grasp"
+    title = "grasp"
+    table_row = "execution"
+
+    def run(self) -> dict:
+        ctx = self.context
+        candidate = self.bb.get(keys.CANDIDATE)
+        if ctx.controller == "cylinder":
+            width = pick.grasp(ctx.robot, candidate)
+        else:
+            width = pick.grasp_whole_body(ctx.robot, candidate, ctx.controller)
+        self.bb.set(keys.HELD_WIDTH, width)
+        return {"width_m": width}
+
+    def describe(self, outputs: dict) -> str:
+        return f"jaws closed to {outputs['width_m'] * 1e3:.0f} mm on the object"

@@ -1,0 +1,28 @@
+"""Return: drive back to the survey pose; the object is done, the next one starts."""
+
+from __future__ import annotations
+
+from ..skills import pick
+from . import keys
+from .stage import Stage
+
+
+class ReturnHome(Stage):
+    """SUCCESS at home with the object counted as placed."""
+
+    stage = "return"
+    title = "return"
+    table_row = "return"
+
+    def run(self) -> dict:
+        ctx = self.context
+        pick.return_home(ctx.robot)
+        ctx.recovery.object_placed()
+        self.bb.set(keys.OBJECT, self.bb.get(keys.OBJECT) + 1)
+        self.bb.set(keys.ATTEMPT, 1)
+        self.bb.set(keys.EXCLUDED, [])
+        self.bb.set(keys.TARGET, None)
+        return {}
+
+    def describe(self, outputs: dict) -> str:
+        return "home"

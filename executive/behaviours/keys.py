@@ -1,0 +1,18 @@
+"""The blackboard keys the stages pass data through, in one place (namespace /declutter)."""
+
+NAMESPACE = "/declutter"
+
+SCENE = "scene"              # pick.Scene from the last survey
+TARGET = "target"            # the chosen Detection
+CANDIDATE = "candidate"      # the GraspCandidate to execute
+FAILURE = "failure"          # (kind, message, stage) of the last failed stage, or None
+EXCLUDED = "excluded"        # grasps that failed on the current object
+SKIPPED = "skipped"          # positions of objects given up on
+ATTEMPT = "attempt"          # attempt number on the current object, from 1
+OBJECT = "object"            # index of the current object, from 1
+FINISHED = "finished"        # True once the workspace is clear
+ABORTED = "aborted"          # True once the mission is stopped
+HELD_WIDTH = "held_width"    # jaw width while holding the object
+
+ALL = (SCENE, TARGET, CANDIDATE, FAILURE, EXCLUDED, SKIPPED, ATTEMPT, OBJECT, FINISHED, ABORTED,
+       HELD_WIDTH)

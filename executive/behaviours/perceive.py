@@ -1,0 +1,34 @@
+"""Perceive: survey the workspace from home; label every object on the floor."""
+
+from __future__ import annotations
+
+from ..skills import pick
+from ..world.objects import CLASSES
+from . import keys
+from .stage import Stage
+
+
+class Perceive(Stage):
+    """SUCCESS with the labelled scene on the blackboard; FAILURE perceive.empty when nothing
+    stands on the floor, camera.depth_hole when the frame lacks depth."""
+
+    stage = "perceive"
+    title = "perceive"
+    table_row = "segmentation"
+
+    def run(self) -> dict:
+        ctx = self.context
+        skipped = self.bb.get(keys.SKIPPED) if self.bb.exists(keys.SKIPPED) else []
+        scene = pick.look(ctx.robot, ctx.classifier, ctx.rng, ignore=skipped)
+        if self.take_injected("perceive.misclassify"):
+            # A fault on purpose: every label is shifted to the next class.
+            wrong = tuple(d.with_label(CLASSES[(CLASSES.index(d.label) + 1) % len(CLASSES)],
+                                       d.confidence) for d in scene.detections)
+            scene = pick.Scene(wrong, scene.observation)
+        self.bb.set(keys.SCENE, scene)
+        return {"detections": [{"centroid": d.centroid.round(4).tolist(), "label": d.label,
+                                "confidence": round(d.confidence, 3),
+                                "height_m": round(d.height_m, 4)} for d in scene.detections]}
+
+    def describe(self, outputs: dict) -> str:
+        return f"{len(outputs['detections'])} objects on the floor"

@@ -1,0 +1,88 @@
+"""Recover: ask the recovery state machine what a failure leads to, and carry it out."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from ..skills import pick
+from ..world.world import DeadlineExceeded, MotionTimeout
+from . import keys
+from .context import MissionContext
+
+BACK_OFF_M = 0.25
+
+
+class Recover(py_trees.behaviour.Behaviour):
+    """Takes the failure off the blackboard and applies the machine's decision.
+
+    Returns SUCCESS when the mission goes on (another attempt, the next object, or finished:
+    the loop's guard then ends it), FAILURE when the decision is to abort.
+    """
+
+    def __init__(self, name: str = "recover") -> None:
+        super().__init__(name)
+        self.bb = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
+        for key in keys.ALL:
+            self.bb.register_key(key, access=Access.WRITE)
+        self.context: MissionContext | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        """Take the mission context (``context=``)."""
+        self.context = kwargs["context"]
+
+    def update(self) -> Status:
+        entered = time.perf_counter()
+        try:
+            return self._recover()
+        finally:
+            self.context.busy_s += time.perf_counter() - entered
+
+    def _recover(self) -> Status:
+        ctx = self.context
+        kind, message, stage = self.bb.get(keys.FAILURE)
+        attempt = self.bb.get(keys.ATTEMPT)
+        decision = ctx.recovery.decide(kind, attempt)
+        ctx.log({"type": "recovery", "stage": "recover", "object": self.bb.get(keys.OBJECT),
+                 "attempt": attempt, "failure": {"kind": kind, "message": message, "stage": stage},
+                 "action": decision.action, "reason": decision.reason, "t_s": ctx.robot.time_s,
+                 "outcome": "decided"})
+        self.feedback_message = f"{kind} -> {decision.action}: {decision.reason}"
+        self.bb.set(keys.FAILURE, None)
+        if decision.action == "abort":
+            self.bb.set(keys.ABORTED, True)
+            return Status.FAILURE
+        if decision.action == "finish":
+            self.bb.set(keys.FINISHED, True)
+            return Status.SUCCESS
+        self._apply(decision.action)
+        try:
+            ctx.set_deadline(ctx.robot.time_s + ctx.timeouts_s.get("return", 120.0))
+            pick.release_and_retreat(ctx.robot, BACK_OFF_M if decision.action ==
+                                     "back_off_retry" else 0.0)
+        except (MotionTimeout, DeadlineExceeded) as err:
+            self.bb.set(keys.ABORTED, True)
+            self.feedback_message = f"recovery motion failed ({err}): abort"
+            return Status.FAILURE
+        finally:
+            ctx.set_deadline(None)
+        return Status.SUCCESS
+
+    def _apply(self, action: str) -> None:
+        target = self.bb.get(keys.TARGET) if self.bb.exists(keys.TARGET) else None
+        if action == "skip_object":
+            if target is not None:
+                self.bb.set(keys.SKIPPED, [*self.bb.get(keys.SKIPPED), target.centroid])
+            self.bb.set(keys.TARGET, None)
+            self.bb.set(keys.ATTEMPT, 1)
+            self.bb.set(keys.OBJECT, self.bb.get(keys.OBJECT) + 1)
+            return
+        if action == "replan_excluding" and self.bb.exists(keys.CANDIDATE):
+            candidate = self.bb.get(keys.CANDIDATE)
+            if candidate is not None:
+                self.bb.set(keys.EXCLUDED, [*self.bb.get(keys.EXCLUDED), candidate.pose])
+        if target is not None:
+            self.bb.set(keys.ATTEMPT, self.bb.get(keys.ATTEMPT) + 1)

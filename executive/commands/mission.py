@@ -1,0 +1,197 @@
+"""``executive run | validate | tree | recovery``: missions from their YAML files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import py_trees
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn
+from rich.table import Table
+
+from ..configfile import ConfigError, Problem
+from ..faults import parse_fault
+from ..mission import load_mission, validate
+
+STAGE_COUNT = 9
+
+
+def _problems_exit(problems: list[Problem]) -> int:
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    return 2
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    """Check mission files without running them; exit 2 listing every problem."""
+    problems = validate(args.files)
+    if problems:
+        return _problems_exit(problems)
+    for path in args.files:
+        print(f"{path}: ok")
+    return 0
+
+
+def _inject(args: argparse.Namespace, where: str) -> tuple:
+    faults, problems = [], []
+    for text in args.inject or []:
+        try:
+            faults.append(parse_fault(text))
+        except ValueError as err:
+            problems.append(Problem(where, 0, 0, "--inject", str(err)))
+    if problems:
+        raise ConfigError(problems)
+    return tuple(faults)
+
+
+class _ObjectBars:
+    """A progress bar per object, advanced stage by stage from the trial log's records."""
+
+    def __init__(self, console: Console) -> None:
+        self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
+                                 TextColumn("{task.fields[note]}"), console=console)
+        self.tasks: dict[int, int] = {}
+
+    def __enter__(self) -> _ObjectBars:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def record(self, entry: dict) -> None:
+        index = entry.get("object", 0)
+        if not index:
+            return
+        if index not in self.tasks:
+            self.tasks[index] = self.progress.add_task(f"object {index:>2}", total=STAGE_COUNT,
+                                                       note="")
+        task = self.tasks[index]
+        if entry.get("type") == "recovery":
+            self.progress.update(task, completed=0,
+                                 note=f"{entry['failure']['kind']} -> {entry['action']}")
+        elif entry.get("outcome") == "success":
+            label = entry.get("truth", {}).get("object", "")
+            self.progress.update(task, advance=1, note=f"{entry['stage']} {label}")
+
+
+def _show_tree(tree: py_trees.trees.BehaviourTree) -> None:
+    text = py_trees.display.unicode_tree(tree.root, show_status=True)
+    if sys.stdout.isatty():
+        sys.stdout.write("\x1b[2J\x1b[H")
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Validate and run a mission; print its summary; exit 1 when the mission aborted."""
+    from ..runner import RunOptions, run_mission
+    from ..skills.classify import ModelFileError
+
+    mission = load_mission(args.mission)
+    options = RunOptions(seed=args.seed, inject=_inject(args, args.mission),
+                         log_path=args.log or mission.outputs.log,
+                         rerun_path=args.rerun or mission.outputs.rerun)
+    console = Console(stderr=True)
+    if args.show_tree:
+        options.on_tick = _show_tree
+    try:
+        if args.show_tree or args.json:
+            run = run_mission(mission, options)
+        else:
+            with _ObjectBars(console) as bars:
+                options.on_record = bars.record
+                run = run_mission(mission, options)
+    except ModelFileError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    report_path = args.report or mission.outputs.report
+    if report_path:
+        Path(report_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(report_path).write_text(json.dumps(run.report, indent=2))
+    if args.json:
+        print(json.dumps(run.report, indent=2))
+    else:
+        Console().print(summary_table(run.report))
+    return 0 if run.report["status"] == "success" else 1
+
+
+def summary_table(report: dict) -> Table:
+    """Return the end-of-mission summary as a table."""
+    objects = report["objects"]
+    table = Table(title=f"{report['mission']} (seed {report['seed']}): {report['status']}, "
+                  f"{report['placed_correct']}/{len(objects)} in the right bin after "
+                  f"{report['attempts']} grasp attempts")
+    for column in ("object", "class", "fate", "bin", "attempts"):
+        table.add_column(column)
+    for o in objects:
+        table.add_row(o["id"], o["class"] or f"L{o['level']}", o["fate"], o["bin"] or "-",
+                      str(o["attempts"]))
+    failures = ", ".join(f"{k} x{v}" for k, v in report["failures_by_kind"].items()) or "none"
+    table.caption = (f"failures: {failures}; simulated {report['sim_time_s']:.0f} s; "
+                     f"tree tick overhead {report['tick_overhead_ms']:.2f} ms")
+    return table
+
+
+def cmd_tree(args: argparse.Namespace) -> int:
+    """Draw the declutter tree as text, dot, svg or png."""
+    from ..behaviours.tree import build_root
+
+    load_mission(args.mission)  # a tree is only drawn for a valid mission
+    root = build_root()
+    if args.format == "text":
+        print(py_trees.display.unicode_tree(root))
+        return 0
+    graph = py_trees.display.dot_tree(root)
+    if args.format == "dot":
+        print(graph.to_string())
+        return 0
+    out = Path(args.out or f"{Path(args.mission).stem}_tree.{args.format}")
+    try:
+        data = graph.create(format=args.format)
+    except FileNotFoundError:
+        print("error: drawing svg or png needs Graphviz's 'dot' (apt-get install graphviz); "
+              "'--format dot' and '--format text' work without it", file=sys.stderr)
+        return 2
+    out.write_bytes(data)
+    print(out)
+    return 0
+
+
+def cmd_recovery(args: argparse.Namespace) -> int:
+    """Print the recovery state machine a mission configures."""
+    from ..recovery import RecoveryMachine
+
+    spec = load_mission(args.mission).recovery
+    print(RecoveryMachine(dict(spec.table), spec.max_attempts_per_object,
+                          spec.max_failures).describe())
+    return 0
+
+
+def add_mission_parsers(commands: argparse._SubParsersAction) -> None:
+    """Add run, validate, tree and recovery to the top-level parser."""
+    run = commands.add_parser("run", help="run a mission")
+    run.add_argument("mission")
+    run.add_argument("--seed", type=int, help="override the mission's world seed")
+    run.add_argument("--report", help="write the JSON report here")
+    run.add_argument("--log", help="write the trial log (JSON Lines) here")
+    run.add_argument("--rerun", help="write a rerun recording (.rrd) here")
+    run.add_argument("--show-tree", action="store_true", help="redraw the tree as it ticks")
+    run.add_argument("--inject", action="append", metavar="SPEC",
+                     help="inject a fault: NAME@ATTEMPT or NAME:PROBABILITY (repeatable)")
+    run.add_argument("--json", action="store_true", help="print the report as JSON")
+    run.set_defaults(handler=cmd_run)
+    check = commands.add_parser("validate", help="check mission files without running them")
+    check.add_argument("files", nargs="+")
+    check.set_defaults(handler=cmd_validate)
+    tree = commands.add_parser("tree", help="draw a mission's behaviour tree")
+    tree.add_argument("mission")
+    tree.add_argument("--format", choices=("text", "dot", "svg", "png"), default="text")
+    tree.add_argument("--out", help="file for svg or png (default: MISSION_tree.FORMAT)")
+    tree.set_defaults(handler=cmd_tree)
+    recovery = commands.add_parser("recovery", help="print a mission's recovery state machine")
+    recovery.add_argument("mission")
+    recovery.set_defaults(handler=cmd_recovery)

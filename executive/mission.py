@@ -1,0 +1,242 @@
+"""Mission files: the YAML a user runs, parsed and checked once, into frozen typed objects.
+
+A mission names the world (object set, how many, seed, realities), the robot's controller,
+perception, the grasp policy, the recovery table, faults to inject, stage time budgets and
+outputs. ``load_mission`` reports every problem in a file at once, each with its line, column
+and field; see ``docs/missions.md``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .configfile import (
+    ConfigError,
+    Node,
+    Problem,
+    expect_mapping,
+    expect_number,
+    load,
+    unknown_keys,
+)
+from .faults import STAGES, FaultSpec, check_fault
+from .recovery import ACTIONS, DEFAULT_TABLE, Rung
+from .skills.control import CONTROLLERS
+from .world.reality import reality_path
+
+OBJECT_SETS = ("machine_shop", "benchmark")
+POLICIES = ("pca",)
+DEFAULT_TIMEOUTS_S = {"perceive": 60.0, "choose": 10.0, "plan": 10.0, "align": 90.0,
+                      "grasp": 60.0, "verify": 30.0, "transport": 120.0, "drop": 30.0,
+                      "return": 120.0}
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    objects: str = "machine_shop"
+    per_class: int = 2
+    levels: tuple[int, ...] = (1, 2, 3)
+    seed: int = 0
+    reality: tuple[str, ...] = ("hsr",)
+
+
+@dataclass(frozen=True)
+class RecoverySpec:
+    table: dict[str, tuple[Rung, ...]] = field(default_factory=lambda: dict(DEFAULT_TABLE))
+    max_attempts_per_object: int = 4
+    max_failures: int = 30
+
+
+@dataclass(frozen=True)
+class Outputs:
+    report: str | None = None
+    log: str | None = None
+    rerun: str | None = None
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A validated mission."""
+
+    name: str
+    path: str
+    world: WorldSpec = WorldSpec()
+    controller: str = "cylinder"
+    policy: str = "pca"
+    classifier: str | None = None
+    recovery: RecoverySpec = RecoverySpec()
+    faults: tuple[FaultSpec, ...] = ()
+    timeouts_s: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TIMEOUTS_S))
+    outputs: Outputs = Outputs()
+
+
+TOP_KEYS = ("name", "description", "world", "robot", "perception", "grasp", "recovery",
+            "faults", "timeouts_s", "outputs")
+
+
+class _Reader:
+    """Collects problems while reading typed fields out of nodes."""
+
+    def __init__(self) -> None:
+        self.problems: list[Problem] = []
+
+    def mapping(self, node: Node | None, allowed: Iterable[str]) -> dict[str, Node]:
+        if node is None:
+            return {}
+        found = expect_mapping(node)
+        if found:
+            self.problems += found
+            return {}
+        self.problems += unknown_keys(node, allowed)
+        return node.value  # type: ignore[return-value]
+
+    def number(self, node: Node | None, default: float, lo: float | None = None,
+               hi: float | None = None, integer: bool = False) -> float:
+        if node is None:
+            return default
+        found = expect_number(node, lo, hi)
+        if not found and integer and not isinstance(node.value, int):
+            found = [node.problem(f"expected a whole number, got {node.value!r}")]
+        self.problems += found
+        return default if found else node.value  # type: ignore[return-value]
+
+    def choice(self, node: Node | None, default: str, choices: Iterable[str], what: str) -> str:
+        if node is None:
+            return default
+        choices = tuple(choices)
+        if node.value not in choices:
+            import difflib
+
+            close = difflib.get_close_matches(str(node.value), choices, n=1)
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            self.problems.append(node.problem(f"unknown {what} '{node.value}'; {hint}"
+                                              f"expected one of {list(choices)}"))
+            return default
+        return str(node.value)
+
+    def text(self, node: Node | None, default: str | None) -> str | None:
+        if node is None:
+            return default
+        if not isinstance(node.value, str):
+            self.problems.append(node.problem(f"expected text, got {node.value!r}"))
+            return default
+        return node.value
+
+    def items(self, node: Node | None, read: Callable[[Node], object]) -> list:
+        if node is None:
+            return []
+        if not isinstance(node.value, list):
+            self.problems.append(node.problem("expected a list"))
+            return []
+        return [v for v in (read(item) for item in node.value) if v is not None]
+
+
+def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
+    f = r.mapping(node, ("objects", "per_class", "levels", "seed", "reality"))
+    objects = r.choice(f.get("objects"), "machine_shop", OBJECT_SETS, "object set")
+    levels = tuple(int(r.number(n, 1, 1, 3, integer=True)) for n in
+                   (f["levels"].value if "levels" in f and isinstance(f["levels"].value, list)
+                    else []))
+    if "levels" in f and not isinstance(f["levels"].value, list):
+        r.problems.append(f["levels"].problem("expected a list of levels, e.g. [1, 2, 3]"))
+    realities = tuple(r.items(f.get("reality"), lambda n: _reality(r, n, base))) \
+        if "reality" in f else ("hsr",)
+    return WorldSpec(objects, int(r.number(f.get("per_class"), 2, 1, 8, integer=True)),
+                     levels or (1, 2, 3), int(r.number(f.get("seed"), 0, 0, None, integer=True)),
+                     realities)
+
+
+def _reality(r: _Reader, node: Node, base: Path) -> str | None:
+    name = r.text(node, None)
+    if name is None:
+        return None
+    path = reality_path(name)
+    if not path.is_absolute() and not path.is_file():
+        path = base / name
+    if not path.is_file():
+        r.problems.append(node.problem(f"no packaged reality or file '{name}'"))
+        return None
+    return str(path)
+
+
+def _rung(r: _Reader, node: Node) -> Rung | None:
+    f = r.mapping(node, ("action", "times"))
+    if "action" not in f:
+        r.problems.append(node.problem("missing required key 'action'"))
+        return None
+    action = r.choice(f["action"], "", ACTIONS, "recovery action")
+    times = int(r.number(f.get("times"), 0, 0, 100, integer=True))
+    return Rung(action, times) if action else None
+
+
+def _recovery(r: _Reader, node: Node | None) -> RecoverySpec:
+    from .skills.failures import FAILURE_KINDS
+
+    f = r.mapping(node, ("table", "max_attempts_per_object", "max_failures"))
+    table = dict(DEFAULT_TABLE)
+    for kind, ladder in r.mapping(f.get("table"), FAILURE_KINDS).items():
+        rungs = tuple(r.items(ladder, lambda n: _rung(r, n)))
+        if rungs:
+            table[kind] = rungs
+    return RecoverySpec(table, int(r.number(f.get("max_attempts_per_object"), 4, 1, 50, True)),
+                        int(r.number(f.get("max_failures"), 30, 1, 1000, True)))
+
+
+def _fault(r: _Reader, node: Node) -> FaultSpec | None:
+    f = r.mapping(node, ("fault", "attempt", "probability"))
+    if "fault" not in f:
+        r.problems.append(node.problem("missing required key 'fault'"))
+        return None
+    name = str(f["fault"].value)
+    attempt = f.get("attempt")
+    probability = f.get("probability")
+    a = int(r.number(attempt, 0, integer=True)) if attempt is not None else None
+    p = float(r.number(probability, 0.0)) if probability is not None else None
+    problem = check_fault(name, a, p)
+    if problem:
+        r.problems.append(node.problem(problem))
+        return None
+    return FaultSpec(name, a, p)
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Return the Mission in ``path``. Raises ConfigError with every problem in the file."""
+    root = load(path)
+    r = _Reader()
+    f = r.mapping(root, TOP_KEYS)
+    base = Path(path).resolve().parent
+    robot = r.mapping(f.get("robot"), ("controller",))
+    perception = r.mapping(f.get("perception"), ("classifier",))
+    grasp = r.mapping(f.get("grasp"), ("policy",))
+    timeouts = dict(DEFAULT_TIMEOUTS_S)
+    for stage, node in r.mapping(f.get("timeouts_s"), STAGES).items():
+        timeouts[stage] = float(r.number(node, DEFAULT_TIMEOUTS_S[stage], 1.0, 3600.0))
+    out = r.mapping(f.get("outputs"), ("report", "log", "rerun"))
+    mission = Mission(
+        name=r.text(f.get("name"), Path(path).stem) or Path(path).stem,
+        path=str(path),
+        world=_world(r, f.get("world"), base),
+        controller=r.choice(robot.get("controller"), "cylinder", CONTROLLERS, "controller"),
+        policy=r.choice(grasp.get("policy"), "pca", POLICIES, "grasp policy"),
+        classifier=r.text(perception.get("classifier"), None),
+        recovery=_recovery(r, f.get("recovery")),
+        faults=tuple(r.items(f.get("faults"), lambda n: _fault(r, n))),
+        timeouts_s=timeouts,
+        outputs=Outputs(*(r.text(out.get(k), None) for k in ("report", "log", "rerun"))),
+    )
+    if r.problems:
+        raise ConfigError(r.problems)
+    return mission
+
+
+def validate(paths: Iterable[str | Path]) -> list[Problem]:
+    """Return every problem in every mission file (empty when all are valid)."""
+    problems: list[Problem] = []
+    for path in paths:
+        try:
+            load_mission(path)
+        except ConfigError as err:
+            problems += err.problems
+    return problems

@@ -1,0 +1,1 @@
+"""Records of a mission: the trial log, the report, the rerun recording."""

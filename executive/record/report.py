@@ -1,0 +1,68 @@
+"""The mission report: every object's fate, the counts, failures, recoveries and stage times.
+
+Fates come from the truth at the end of the run: ``placed`` (in a bin), ``failed`` (attempted
+and not in a bin, or lost off the workspace), ``left`` (never attempted, still on the floor).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..world.layout import workspace_bounds
+from ..world.world import World
+
+TABLE_III_ROWS = {
+    "segmentation": ("perceive", "choose"),
+    "planning": ("plan",),
+    "execution": ("align", "grasp", "verify"),
+    "drop": ("transport", "drop"),
+    "return": ("return",),
+}
+PAPER_TABLE_III_S = {"segmentation": 4.2, "planning": 2.6, "execution": 19.7, "drop": 22.9,
+                     "return": 26.7}
+
+
+def _on_workspace(position: np.ndarray) -> bool:
+    (x0, x1), (y0, y1) = workspace_bounds()
+    return x0 <= position[0] <= x1 and y0 <= position[1] <= y1
+
+
+def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
+                 context, status: str) -> dict:
+    """Return the report of a finished run (see docs/missions.md for its fields)."""
+    stage_records = log.stages()
+    attempts = Counter(r["truth"].get("object") for r in stage_records if r["stage"] == "grasp")
+    failures = Counter(r["failure"]["kind"] for r in stage_records if r["outcome"] == "failure")
+    objects = []
+    for body in bodies:
+        spec = world.objects[body].spec
+        found = world.bin_of(body)
+        tried = attempts.get(spec.id, 0)
+        if found is not None:
+            fate = "placed"
+        elif tried or not _on_workspace(world.object_position(body)):
+            fate = "failed"
+        else:
+            fate = "left"
+        objects.append({"id": spec.id, "class": spec.cls, "level": spec.level, "fate": fate,
+                        "bin": found.cls if found else None, "attempts": tried})
+    placed = [o for o in objects if o["fate"] == "placed"]
+    correct = [o for o in placed if o["class"] is None or o["bin"] == o["class"]]
+    stage_means = {s: float(np.mean(v)) for s, v in context.stage_times.items()}
+    per_object = max(len(placed), 1)
+    table_iii = {row: sum(sum(context.stage_times.get(s, [])) for s in stages) / per_object
+                 for row, stages in TABLE_III_ROWS.items()}
+    return {
+        "mission": mission.name, "seed": seed, "status": status.lower(),
+        "objects": objects,
+        "placed_correct": len(correct), "placed_wrong": len(placed) - len(correct),
+        "attempts": int(sum(attempts.values())),
+        "failures_by_kind": dict(failures),
+        "recoveries": dict(context.recovery.transitions),
+        "stage_times_s": stage_means,
+        "table_iii_s": {"ours_per_placed_object": table_iii, "paper": PAPER_TABLE_III_S},
+        "sim_time_s": world.time_s,
+    }

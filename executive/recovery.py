@@ -1,0 +1,133 @@
+"""The recovery state machine: what a detected failure leads to.
+
+Everything it decides is in the data below. ``TRANSITIONS`` are the machine's states and events;
+a ``RecoveryTable`` maps each failure kind to a ladder of rungs - an action and how many times
+to take it for one object before climbing to the next rung. Budgets bound it: an object whose
+attempts reach ``max_attempts_per_object`` is skipped, a mission whose failures reach
+``max_failures`` is aborted. ``describe()`` prints it all.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+ACTIONS = {
+    "re_perceive": "look at the workspace again and start the object over",
+    "replan_excluding": "plan again, excluding the grasp that failed",
+    "realign_base": "align the graspable cylinder with the object again",
+    "back_off_retry": "back the base away, then start the object over",
+    "skip_object": "leave this object and go on with the others",
+    "finish": "end the mission: the workspace is clear",
+    "abort": "stop the mission",
+}
+
+STATES = ("executing", "recovering", "finished", "aborted")
+TRANSITIONS = (
+    # state, event, next state
+    ("executing", "stage failed", "recovering"),
+    ("executing", "object placed", "executing"),
+    ("recovering", "re_perceive | replan_excluding | realign_base | back_off_retry | "
+                   "skip_object", "executing"),
+    ("recovering", "finish", "finished"),
+    ("recovering", "abort", "aborted"),
+)
+
+
+@dataclass(frozen=True)
+class Rung:
+    """Take ``action`` up to ``times`` times for one object (0: without limit)."""
+
+    action: str
+    times: int = 1
+
+
+RecoveryTable = Mapping[str, tuple[Rung, ...]]
+
+DEFAULT_TABLE: dict[str, tuple[Rung, ...]] = {
+    "perceive.empty": (Rung("re_perceive", 1), Rung("finish", 0)),
+    "camera.depth_hole": (Rung("re_perceive", 2), Rung("abort", 0)),
+    "perceive.misclassify": (Rung("re_perceive", 2), Rung("skip_object", 0)),
+    "plan.no_grasp": (Rung("skip_object", 0),),
+    "control.ik_fail": (Rung("realign_base", 2), Rung("skip_object", 0)),
+    "control.base_error": (Rung("realign_base", 2), Rung("skip_object", 0)),
+    "grasp.miss": (Rung("replan_excluding", 2), Rung("back_off_retry", 1), Rung("skip_object", 0)),
+    "grasp.collision": (Rung("back_off_retry", 1), Rung("replan_excluding", 1),
+                        Rung("skip_object", 0)),
+    "grasp.slip": (Rung("replan_excluding", 2), Rung("skip_object", 0)),
+    "transport.drop": (Rung("re_perceive", 2), Rung("skip_object", 0)),
+    "timeout": (Rung("back_off_retry", 1), Rung("abort", 0)),
+}
+"""Failure kind -> ladder. ``timeout`` covers every ``STAGE.timeout``."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the machine chose for a failure, and why."""
+
+    kind: str
+    action: str
+    reason: str
+
+
+@dataclass
+class RecoveryMachine:
+    """Decides the recovery for each failure; counts what it did."""
+
+    table: RecoveryTable = field(default_factory=lambda: dict(DEFAULT_TABLE))
+    max_attempts_per_object: int = 4
+    max_failures: int = 30
+    state: str = "executing"
+    transitions: Counter = field(default_factory=Counter)
+    failures: int = 0
+    _used: Counter = field(default_factory=Counter)
+
+    def new_object(self) -> None:
+        """Start counting an object's recoveries afresh."""
+        self._used.clear()
+
+    def object_placed(self) -> None:
+        """Record a success: the machine stays executing."""
+        self.state = "executing"
+
+    def decide(self, kind: str, attempts: int) -> Decision:
+        """Return the recovery for a failure of ``kind`` on an object tried ``attempts`` times,
+        and move to the state it leads to."""
+        self.failures += 1
+        self.state = "recovering"
+        ladder = self.table.get(kind) or self.table.get(kind.rsplit(".", 1)[-1]) or (
+            Rung("skip_object", 0),)
+        if self.failures >= self.max_failures:
+            decision = Decision(kind, "abort", f"{self.failures} failures reach the mission's "
+                                f"budget of {self.max_failures}")
+        elif attempts >= self.max_attempts_per_object and kind != "perceive.empty":
+            decision = Decision(kind, "skip_object", f"{attempts} attempts reach the object's "
+                                f"budget of {self.max_attempts_per_object}")
+        else:
+            decision = self._climb(kind, ladder)
+        self.transitions[f"{kind} -> {decision.action}"] += 1
+        self.state = {"finish": "finished", "abort": "aborted"}.get(decision.action, "executing")
+        return decision
+
+    def _climb(self, kind: str, ladder: tuple[Rung, ...]) -> Decision:
+        for rung in ladder:
+            used = self._used[(kind, rung.action)]
+            if rung.times == 0 or used < rung.times:
+                self._used[(kind, rung.action)] += 1
+                limit = "no limit" if rung.times == 0 else f"{used + 1} of {rung.times}"
+                return Decision(kind, rung.action, f"{ACTIONS[rung.action]} ({limit})")
+        return Decision(kind, "skip_object", f"every rung for {kind} is used up")
+
+    def describe(self) -> str:
+        """Return the machine as text: states, transitions, ladders and budgets."""
+        lines = ["states: " + ", ".join(STATES), "transitions:"]
+        lines += [f"  {s:<11} --[{e}]--> {n}" for s, e, n in TRANSITIONS]
+        lines.append("recovery per failure kind (action x times for one object; * = no limit):")
+        width = max(len(k) for k in self.table)
+        for kind, ladder in self.table.items():
+            steps = " -> ".join(f"{r.action} x{r.times or '*'}" for r in ladder)
+            lines.append(f"  {kind:<{width}}  {steps}")
+        lines.append(f"budgets: {self.max_attempts_per_object} attempts per object, "
+                     f"{self.max_failures} failures per mission")
+        return "\n".join(lines)
