@@ -32,7 +32,7 @@ class ConfigError(Exception):
     """Raised with every problem found in one or more configuration files."""
 
     def __init__(self, problems: Iterable[Problem]):
-        self.problems = tuple(problems)
+        self.problems = tuple(sorted(problems, key=lambda p: (p.file, p.line, p.column)))
         super().__init__("\n".join(str(p) for p in self.problems))
 
 

@@ -40,6 +40,8 @@ class WorldSpec:
     levels: tuple[int, ...] = (1, 2, 3)
     seed: int = 0
     reality: tuple[str, ...] = ("hsr",)
+    ids: tuple[str, ...] = ()
+    """Explicit catalogue ids to place instead of drawing from the object set."""
 
 
 @dataclass(frozen=True)
@@ -134,7 +136,7 @@ class _Reader:
 
 
 def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
-    f = r.mapping(node, ("objects", "per_class", "levels", "seed", "reality"))
+    f = r.mapping(node, ("objects", "per_class", "levels", "seed", "reality", "ids"))
     objects = r.choice(f.get("objects"), "machine_shop", OBJECT_SETS, "object set")
     levels = tuple(int(r.number(n, 1, 1, 3, integer=True)) for n in
                    (f["levels"].value if "levels" in f and isinstance(f["levels"].value, list)
@@ -142,10 +144,21 @@ def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
     if "levels" in f and not isinstance(f["levels"].value, list):
         r.problems.append(f["levels"].problem("expected a list of levels, e.g. [1, 2, 3]"))
     realities = tuple(r.items(f.get("reality"), lambda n: _reality(r, n, base))) \
-        if "reality" in f else ("hsr",)
+        if "reality" in f else (str(reality_path("hsr")),)
+    ids = tuple(r.items(f.get("ids"), lambda n: _object_id(r, n)))
     return WorldSpec(objects, int(r.number(f.get("per_class"), 2, 1, 8, integer=True)),
                      levels or (1, 2, 3), int(r.number(f.get("seed"), 0, 0, None, integer=True)),
-                     realities)
+                     realities, ids)
+
+
+def _object_id(r: _Reader, node: Node) -> str | None:
+    from .world.objects import by_id
+
+    try:
+        return by_id(str(node.value)).id
+    except KeyError as err:
+        r.problems.append(node.problem(str(err).strip("'\"")))
+        return None
 
 
 def _reality(r: _Reader, node: Node, base: Path) -> str | None:

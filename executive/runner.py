@@ -27,7 +27,7 @@ from .skills.classify import CLASSIFIER_PATH, AppearanceClassifier
 from .skills.grasping import planner_named
 from .world.interface import RobotInterface
 from .world.layout import bin_centres
-from .world.objects import BENCHMARK
+from .world.objects import BENCHMARK, by_id
 from .world.reality import load_reality
 from .world.scene import choose_machine_shop, scatter
 from .world.world import World
@@ -62,7 +62,9 @@ class MissionRun:
 def build_scene(world: World, mission: Mission, rng: np.random.Generator) -> list[int]:
     """Place the mission's objects on the workspace floor; return their bodies."""
     spec = mission.world
-    if spec.objects == "machine_shop":
+    if spec.ids:
+        chosen = [by_id(i) for i in spec.ids]
+    elif spec.objects == "machine_shop":
         chosen = choose_machine_shop(spec.per_class, rng)
     else:
         chosen = [o for o in BENCHMARK if o.level in spec.levels]
@@ -107,7 +109,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
     root = build_root()
     tree = py_trees.trees.BehaviourTree(root)
     reader = tree.root.attach_blackboard_client("runner", namespace=keys.NAMESPACE)
-    for key in (keys.TARGET, keys.CANDIDATE):
+    for key in (keys.TARGET, keys.CANDIDATE, keys.CANDIDATES, keys.SCENE):
         reader.register_key(key, access=py_trees.common.Access.READ)
 
     identities: dict[int, dict] = {}

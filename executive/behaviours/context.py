@@ -10,6 +10,7 @@ import numpy as np
 
 from ..faults import FaultInjector
 from ..recovery import RecoveryMachine
+from ..skills import pick
 from ..skills.classify import AppearanceClassifier
 from ..skills.grasping import GraspPlanner
 from ..world.faults import WorldFaults
@@ -19,6 +20,10 @@ from ..world.interface import RobotInterface
 @dataclass
 class MissionContext:
     """Handed to every behaviour's ``setup(context=...)``."""
+
+    def __post_init__(self) -> None:
+        if self.retreat is None:
+            self.retreat = lambda back_off_m: pick.release_and_retreat(self.robot, back_off_m)
 
     robot: RobotInterface
     classifier: AppearanceClassifier
@@ -32,6 +37,10 @@ class MissionContext:
     rng: np.random.Generator
     log: Callable[[dict], None] = lambda record: None
     stage_times: dict[str, list[float]] = field(default_factory=dict)
+    stage_runs: dict[tuple[int, str], int] = field(default_factory=dict)
+    """How many times each stage has run on each object (by object index)."""
     set_deadline: Callable[[float | None], None] = lambda t: None
+    retreat: Callable[[float], None] | None = None
+    """Release, back off by the given distance and go home; defaults to the pick skill's."""
     busy_s: float = 0.0
     """Wall seconds spent inside stages and recoveries (the rest of a tick is the tree's)."""

@@ -5,6 +5,7 @@ NAMESPACE = "/declutter"
 SCENE = "scene"              # pick.Scene from the last survey
 TARGET = "target"            # the chosen Detection
 CANDIDATE = "candidate"      # the GraspCandidate to execute
+CANDIDATES = "candidates"    # every candidate the planner ranked, best first
 FAILURE = "failure"          # (kind, message, stage) of the last failed stage, or None
 EXCLUDED = "excluded"        # grasps that failed on the current object
 SKIPPED = "skipped"          # positions of objects given up on
@@ -14,5 +15,5 @@ FINISHED = "finished"        # True once the workspace is clear
 ABORTED = "aborted"          # True once the mission is stopped
 HELD_WIDTH = "held_width"    # jaw width while holding the object
 
-ALL = (SCENE, TARGET, CANDIDATE, FAILURE, EXCLUDED, SKIPPED, ATTEMPT, OBJECT, FINISHED, ABORTED,
-       HELD_WIDTH)
+ALL = (SCENE, TARGET, CANDIDATE, CANDIDATES, FAILURE, EXCLUDED, SKIPPED, ATTEMPT, OBJECT,
+       FINISHED, ABORTED, HELD_WIDTH)

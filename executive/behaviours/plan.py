@@ -17,8 +17,10 @@ class PlanGrasp(Stage):
     def run(self) -> dict:
         ctx = self.context
         scene = self.bb.get(keys.SCENE)
-        candidate = pick.plan(ctx.planner, self.bb.get(keys.TARGET), scene.observation,
-                              self.bb.get(keys.EXCLUDED))
+        ranked = pick.plan_all(ctx.planner, self.bb.get(keys.TARGET), scene.observation,
+                               self.bb.get(keys.EXCLUDED))
+        candidate = ranked[0]
+        self.bb.set(keys.CANDIDATES, ranked)
         self.bb.set(keys.CANDIDATE, candidate)
         return candidate.as_dict()
 

@@ -8,7 +8,6 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
-from ..skills import pick
 from ..world.world import DeadlineExceeded, MotionTimeout
 from . import keys
 from .context import MissionContext
@@ -61,8 +60,7 @@ class Recover(py_trees.behaviour.Behaviour):
         self._apply(decision.action)
         try:
             ctx.set_deadline(ctx.robot.time_s + ctx.timeouts_s.get("return", 120.0))
-            pick.release_and_retreat(ctx.robot, BACK_OFF_M if decision.action ==
-                                     "back_off_retry" else 0.0)
+            ctx.retreat(BACK_OFF_M if decision.action == "back_off_retry" else 0.0)
         except (MotionTimeout, DeadlineExceeded) as err:
             self.bb.set(keys.ABORTED, True)
             self.feedback_message = f"recovery motion failed ({err}): abort"

@@ -65,7 +65,11 @@ class Stage(py_trees.behaviour.Behaviour):
         assert ctx is not None, f"{self.name}: setup(context=...) was not called"
         entered = time.perf_counter()
         attempt = self.bb.get(keys.ATTEMPT) if self.bb.exists(keys.ATTEMPT) else 1
-        fired = ctx.injector.firing(self.stage, attempt)
+        # Faults count this stage's runs on the current object: grasp.miss@1 spoils the first
+        # grasp of every object, perceive.empty@1 its first look.
+        runs = (self._object(), self.stage)
+        ctx.stage_runs[runs] = ctx.stage_runs.get(runs, 0) + 1
+        fired = ctx.injector.firing(self.stage, ctx.stage_runs[runs])
         for name in fired:
             self._arm(name)
         started_s, wall = ctx.robot.time_s, time.perf_counter()

@@ -85,10 +85,15 @@ class Cleared(py_trees.behaviour.Behaviour):
         return Status.FAILURE
 
 
-def build_root() -> py_trees.behaviour.Behaviour:
-    """Return the root of the declutter tree (no infrastructure: drawable offline)."""
-    pick_and_place = Sequence("pick and place", memory=True,
-                              children=[cls() for cls in STAGE_BEHAVIOURS])
+def build_root(stages: list[py_trees.behaviour.Behaviour] | None = None
+               ) -> py_trees.behaviour.Behaviour:
+    """Return the root of the declutter tree (no infrastructure: drawable offline).
+
+    ``stages`` replaces the pick-and-place stages (tests script them); by default one of each
+    STAGE_BEHAVIOURS.
+    """
+    children = stages if stages is not None else [cls() for cls in STAGE_BEHAVIOURS]
+    pick_and_place = Sequence("pick and place", memory=True, children=children)
     attempt = Selector("attempt, else recover", memory=True, children=[pick_and_place, Recover()])
     next_object = Sequence("next object", memory=True, children=[NotDone(), attempt])
     loop = Repeat("object after object", child=next_object, num_success=-1)

@@ -23,15 +23,16 @@ SURVEY_TILT_DEG = 34.0
 """Optical axis from vertical for the survey view from home: the whole workspace in view."""
 EMPTY_JAWS_M = 0.003
 """A closed gripper narrower than this holds nothing."""
-STUCK_OPEN_M = 0.004
-"""Jaws that close less than this from their opening did not close at all."""
+STUCK_OPEN_M = 0.015
+"""Jaws that stop closer than this to their opening met the object's top, not its sides
+(the opening is the perceived span plus 30 mm)."""
 LIFT_CHECK_M = 0.30
 HOLD_CHECK_S = 5.0
 RELOCATE_TOLERANCE_M = 0.06
 DEPTH_HOLE_FRACTION = 0.2
 HOME = np.zeros(3)
 BIN_LANE_M = 0.6
-DROP_HEIGHT_M = 0.30
+DROP_HEIGHT_M = 0.26
 """Grasp-point height when the jaws open over a bin (rims stand 0.18 m high)."""
 """The base drives to this far in front of a bin's centre before stepping up to it."""
 
@@ -77,13 +78,20 @@ def choose_nearest(scene: Scene, robot: RobotInterface) -> Detection:
     return choice
 
 
+def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
+             exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
+    """Return the planner's grasps, best first. Raises SkillFailure plan.no_grasp when it
+    has none."""
+    try:
+        return planner.plan(detection, obs, exclude)
+    except NoGrasp as err:
+        raise SkillFailure("plan.no_grasp", str(err)) from None
+
+
 def plan(planner: GraspPlanner, detection: Detection, obs: Observation,
          exclude: Sequence[GraspPose] = ()) -> GraspCandidate:
     """Return the planner's best grasp. Raises SkillFailure plan.no_grasp when it has none."""
-    try:
-        return planner.plan(detection, obs, exclude)[0]
-    except NoGrasp as err:
-        raise SkillFailure("plan.no_grasp", str(err)) from None
+    return plan_all(planner, detection, obs, exclude)[0]
 
 
 def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,

@@ -107,12 +107,16 @@ class RobotInterface:
         """Let ``seconds`` of robot time pass."""
         self._world.wait(seconds)
 
-    def localise(self, sigma_xy_m: float = 0.02, sigma_yaw_rad: float = 0.01) -> None:
-        """Correct the base estimate with a localisation fix (scan matching against the map).
+    def localise(self, sigma_xy_m: float = 0.01, sigma_yaw_rad: float = 0.005,
+                 scans: int = 5) -> None:
+        """Correct the base estimate with localisation fixes (scan matching against the map),
+        ``scans`` of them while standing still for a second.
 
-        The fix is the true pose plus noise of the given size, as a laser localiser reports it.
+        Each fix is the true pose plus noise of the given size, as a laser localiser reports it.
         """
         rng = self._world._noise_rng
-        fix = self._world.robot.base_pose() + rng.standard_normal(3) * (
-            sigma_xy_m, sigma_xy_m, sigma_yaw_rad)
-        self._world.tracker.update(fix, sigma_xy_m, sigma_yaw_rad)
+        for _ in range(scans):
+            self._world.wait(1.0 / scans)
+            fix = self._world.robot.base_pose() + rng.standard_normal(3) * (
+                sigma_xy_m, sigma_xy_m, sigma_yaw_rad)
+            self._world.tracker.update(fix, sigma_xy_m, sigma_yaw_rad)

@@ -61,11 +61,15 @@ class Robot:
             if info[2] != p.JOINT_FIXED:
                 self.joints[info[1].decode()] = index
         self.movable = tuple(self.joints)
+        # The jaws move as a pair: without this a squeezed object drifts sideways between two
+        # equal force-limited fingers until one of them hits its stop.
+        gear = p.createConstraint(self.body, self.links["finger_l_link"], self.body,
+                                  self.links["finger_r_link"], p.JOINT_GEAR, [0, 1, 0],
+                                  [0, 0, 0], [0, 0, 0], physicsClientId=client)
+        p.changeConstraint(gear, gearRatio=-1, maxForce=500, erp=0.2, physicsClientId=client)
         for link in ("finger_l_link", "finger_r_link"):
-            # Friction anchors keep a held object from creeping out of the jaws, a known
-            # drift of pybullet grasps under gravity.
             p.changeDynamics(self.body, self.links[link], lateralFriction=1.5,
-                             spinningFriction=0.02, frictionAnchor=1, physicsClientId=client)
+                             spinningFriction=0.02, physicsClientId=client)
         self.reset(STOW)
 
     def reset(self, positions: Mapping[str, float]) -> None:
@@ -107,6 +111,16 @@ class Robot:
             positionGains=[POSITION_GAIN.get(n, DEFAULT_GAIN) for n in names],
             physicsClientId=self.client,
         )
+
+    def anchor_grip(self, on: bool) -> None:
+        """Turn the fingers' friction anchors on (while holding) or off (to let go).
+
+        Anchors keep a held object from creeping out of the jaws, a known drift of pybullet
+        grasps under gravity; left on while the jaws open, they keep the object stuck to a pad.
+        """
+        for link in ("finger_l_link", "finger_r_link"):
+            p.changeDynamics(self.body, self.links[link], frictionAnchor=int(on),
+                             physicsClientId=self.client)
 
     def link_transform(self, link: str) -> np.ndarray:
         """Return T_world_link of the named link's frame."""

@@ -224,6 +224,7 @@ class World:
         return [b for b, links in touching.items() if len(links) == 2 and b in self.objects]
 
     def _make_slippery(self) -> None:
+        self.robot.anchor_grip(False)
         for body in self.held_objects():
             self._slippery[body] = self.objects[body].physics.friction
             p.changeDynamics(body, -1, lateralFriction=SLIPPERY_FRICTION,
@@ -303,6 +304,8 @@ class World:
             # The hand rises unseen: the lift encoder keeps reading the old command.
             self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + MISS_RAISE_M})
             self._joint_offsets["arm_lift"] += MISS_RAISE_M
+        self.restore_friction()  # a slip fault spoils one grasp, not the object for good
+        self.robot.anchor_grip(closing_to_grasp)
         self.robot.hold({"finger_l": half, "finger_r": half})
         last, still = self.robot.gripper_width(), 0
         for _ in range(round(timeout_s / TIME_STEP_S)):
