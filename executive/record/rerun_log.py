@@ -27,7 +27,6 @@ from ..world.camera import project
 
 STATUS_CODE = {py_trees.common.Status.INVALID: 0, py_trees.common.Status.RUNNING: 1,
                py_trees.common.Status.SUCCESS: 2, py_trees.common.Status.FAILURE: 3}
-FRAME_STAGES = ("perceive", "align")
 
 
 class RerunRecorder:
@@ -36,7 +35,6 @@ class RerunRecorder:
     def __init__(self, path: str, mission: str) -> None:
         self.rec = rr.RecordingStream(f"executive/{mission}")
         self.rec.save(path)
-        self._frames_seen: set[float] = set()
 
     def close(self) -> None:
         """Flush and close the file."""
@@ -49,8 +47,13 @@ class RerunRecorder:
             return
         self.rec.set_time("sim", duration=world.time_s)
         scene = reader.get(keys.SCENE) if reader.exists(keys.SCENE) else None
-        if entry["stage"] in FRAME_STAGES and scene is not None:
-            self._frame(scene, reader)
+        if entry["outcome"] == "success" and scene is not None:
+            if entry["stage"] == "perceive":
+                self._frame(scene)
+            elif entry["stage"] == "choose":
+                self._target(reader)
+            elif entry["stage"] == "plan":
+                self._candidates(scene, reader)
         if entry["stage"] == "grasp":
             self._grasp(reader)
         self._world(world, robot)
@@ -60,25 +63,27 @@ class RerunRecorder:
                                      else ""),
             level="WARN" if entry["outcome"] == "failure" else "INFO"))
 
-    def _frame(self, scene, reader) -> None:
+    def _frame(self, scene) -> None:
         obs = scene.observation
-        if obs.time_s in self._frames_seen:
-            return
-        self._frames_seen.add(obs.time_s)
         ok, jpeg = cv2.imencode(".jpg", cv2.cvtColor(obs.rgb, cv2.COLOR_RGB2BGR))
         if ok:
             self.rec.log("camera/rgb", rr.EncodedImage(contents=jpeg.tobytes(),
                                                        media_type="image/jpeg"))
         depth_mm = np.clip(obs.depth_m * 1000.0, 0, 65535).astype(np.uint16)
         self.rec.log("camera/depth", rr.DepthImage(depth_mm, meter=1000.0))
+
+    def _target(self, reader) -> None:
         target = reader.get(keys.TARGET) if reader.exists(keys.TARGET) else None
         if target is not None:
             self.rec.log("camera/rgb/target", rr.Boxes2D(array=[target.bbox_px],
                                                          array_format=rr.Box2DFormat.XYXY,
                                                          labels=[target.label or "?"]))
+
+    def _candidates(self, scene, reader) -> None:
         candidates = reader.get(keys.CANDIDATES) if reader.exists(keys.CANDIDATES) else None
         if candidates:
-            self.rec.log("camera/rgb/candidates", _candidate_strips(candidates, obs))
+            self.rec.log("camera/rgb/candidates",
+                         _candidate_strips(candidates, scene.observation))
 
     def _grasp(self, reader) -> None:
         candidate = reader.get(keys.CANDIDATE) if reader.exists(keys.CANDIDATE) else None
