@@ -97,3 +97,11 @@ def test_the_tree_command_draws_text_and_dot(mission_path, capsys):
     assert "align graspable cylinder" in capsys.readouterr().out
     assert main(["tree", str(mission_path), "--format", "dot"]) == 0
     assert capsys.readouterr().out.startswith("digraph")
+
+
+@pytest.mark.skipif(__import__("shutil").which("dot") is None,
+                    reason="Graphviz's dot is not installed (.ci/run installs it)")
+def test_the_tree_command_renders_svg_with_graphviz(mission_path, tmp_path, capsys):
+    out = tmp_path / "tree.svg"
+    assert main(["tree", str(mission_path), "--format", "svg", "--out", str(out)]) == 0
+    assert out.read_text().lstrip().startswith("<?xml")

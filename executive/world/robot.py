@@ -36,6 +36,8 @@ MAX_ACCELERATION = {
 MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
              "arm_lift": 2000.0, "finger_l": 30.0, "finger_r": 30.0}
 DEFAULT_FORCE = 300.0
+FINGER_FRICTION = 1.5
+"""Rubber finger pads."""
 POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
 """The jaw arc follows the fingers within a step or two; other joints use DEFAULT_GAIN."""
 DEFAULT_GAIN = 0.3
@@ -61,14 +63,8 @@ class Robot:
             if info[2] != p.JOINT_FIXED:
                 self.joints[info[1].decode()] = index
         self.movable = tuple(self.joints)
-        # The jaws move as a pair: without this a squeezed object drifts sideways between two
-        # equal force-limited fingers until one of them hits its stop.
-        gear = p.createConstraint(self.body, self.links["finger_l_link"], self.body,
-                                  self.links["finger_r_link"], p.JOINT_GEAR, [0, 1, 0],
-                                  [0, 0, 0], [0, 0, 0], physicsClientId=client)
-        p.changeConstraint(gear, gearRatio=-1, maxForce=500, erp=0.2, physicsClientId=client)
         for link in ("finger_l_link", "finger_r_link"):
-            p.changeDynamics(self.body, self.links[link], lateralFriction=1.5,
+            p.changeDynamics(self.body, self.links[link], lateralFriction=FINGER_FRICTION,
                              spinningFriction=0.02, physicsClientId=client)
         self.reset(STOW)
 
@@ -89,14 +85,15 @@ class Robot:
                                   physicsClientId=self.client)
         return {n: s[0] for n, s in zip(names, states, strict=True)}
 
-    def hold(self, targets: Mapping[str, float]) -> None:
-        """Drive the named joints towards ``targets`` with their velocity and force limits."""
+    def hold(self, targets: Mapping[str, float], force_scale: float = 1.0) -> None:
+        """Drive the named joints towards ``targets`` with their velocity and force limits
+        (forces scaled by ``force_scale``)."""
         for name, q in targets.items():
             lo, hi = JOINT_LIMITS[name]
             p.setJointMotorControl2(
                 self.body, self.joints[name], p.POSITION_CONTROL,
-                targetPosition=float(np.clip(q, lo, hi)),
-                maxVelocity=MAX_VELOCITY[name], force=MAX_FORCE.get(name, DEFAULT_FORCE),
+                targetPosition=float(np.clip(q, lo, hi)), maxVelocity=MAX_VELOCITY[name],
+                force=force_scale * MAX_FORCE.get(name, DEFAULT_FORCE),
                 positionGain=POSITION_GAIN.get(name, DEFAULT_GAIN), physicsClientId=self.client,
             )
 
@@ -113,13 +110,16 @@ class Robot:
         )
 
     def anchor_grip(self, on: bool) -> None:
-        """Turn the fingers' friction anchors on (while holding) or off (to let go).
+        """Grip (friction anchors on, pad friction FINGER_FRICTION) or let go (both off).
 
         Anchors keep a held object from creeping out of the jaws, a known drift of pybullet
-        grasps under gravity; left on while the jaws open, they keep the object stuck to a pad.
+        grasps under gravity; but an anchored contact outlives the switch and holds the object
+        to a pad as the jaws open, so letting go also takes the pads' friction away until the
+        next grip.
         """
         for link in ("finger_l_link", "finger_r_link"):
             p.changeDynamics(self.body, self.links[link], frictionAnchor=int(on),
+                             lateralFriction=FINGER_FRICTION if on else 0.0,
                              physicsClientId=self.client)
 
     def link_transform(self, link: str) -> np.ndarray:

@@ -25,6 +25,7 @@ from .tracker import BaseTracker
 
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
+OPEN_FORCE_SCALE = 5.0
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
 
@@ -306,7 +307,10 @@ class World:
             self._joint_offsets["arm_lift"] += MISS_RAISE_M
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
         self.robot.anchor_grip(closing_to_grasp)
-        self.robot.hold({"finger_l": half, "finger_r": half})
+        opening = 2 * half > self.robot.gripper_width()
+        # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
+        self.robot.hold({"finger_l": half, "finger_r": half},
+                        force_scale=OPEN_FORCE_SCALE if opening else 1.0)
         last, still = self.robot.gripper_width(), 0
         for _ in range(round(timeout_s / TIME_STEP_S)):
             self.step()
