@@ -14,8 +14,7 @@ class Drop(Stage):
     table_row = "drop"
 
     def run(self) -> dict:
-        pick.drop(self.context.robot)
-        return {}
+        return {"width_m": pick.drop(self.context.robot)}
 
     def describe(self, outputs: dict) -> str:
         return "released into the bin"

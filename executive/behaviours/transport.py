@@ -17,7 +17,8 @@ class Transport(Stage):
     def run(self) -> dict:
         ctx = self.context
         label = self.bb.get(keys.TARGET).label
-        width = pick.transport(ctx.robot, pick.bin_for(label, ctx.bins))
+        width = pick.transport(ctx.robot, pick.bin_for(label, ctx.bins),
+                               self.bb.get(keys.HELD_WIDTH))
         return {"bin": label, "width_m": width}
 
     def describe(self, outputs: dict) -> str:

@@ -18,7 +18,7 @@ from ..world.camera import deproject
 from ..world.interface import Observation
 
 MIN_HEIGHT_M = 0.005
-MIN_AREA_PX = 40
+MIN_AREA_PX = 25
 ROBOT_CLEARANCE_M = 0.32
 """Points this close to the base centre belong to the robot itself."""
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..world.hsr_model import MAX_THROW_M
 from ..world.interface import Observation, RobotInterface
 from ..world.layout import workspace_bounds
 from ..world.world import MotionTimeout
@@ -23,6 +24,8 @@ SURVEY_TILT_DEG = 34.0
 """Optical axis from vertical for the survey view from home: the whole workspace in view."""
 EMPTY_JAWS_M = 0.003
 """A closed gripper narrower than this holds nothing."""
+LOST_GRIP_M = 0.010
+"""Jaws that close this far past their grip have nothing left between them."""
 STUCK_OPEN_M = 0.015
 """Jaws that stop closer than this to their opening met the object's top, not its sides
 (the opening is the perceived span plus 30 mm)."""
@@ -31,6 +34,8 @@ HOLD_CHECK_S = 5.0
 RELOCATE_TOLERANCE_M = 0.06
 DEPTH_HOLE_FRACTION = 0.2
 HOME = np.zeros(3)
+SKIPPED_RADIUS_M = 0.1
+"""Detections this close to an object given up on are that object (perhaps nudged)."""
 BIN_LANE_M = 0.6
 DROP_HEIGHT_M = 0.26
 """Grasp-point height when the jaws open over a bin (rims stand 0.18 m high)."""
@@ -65,7 +70,7 @@ def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random
                            f"{hole:.0%} of the central image has no depth")
     found = segment(obs, workspace_bounds(), robot.base_pose()[:2], rng)
     found = [d for d in found
-             if all(np.hypot(*(d.centroid[:2] - p[:2])) > 0.05 for p in ignore)]
+             if all(np.hypot(*(d.centroid[:2] - p[:2])) > SKIPPED_RADIUS_M for p in ignore)]
     if not found:
         raise SkillFailure("perceive.empty", "no object stands on the workspace floor")
     return Scene(tuple(classifier.label(d, obs.rgb) for d in found), obs)
@@ -160,21 +165,29 @@ def _close_on_object(robot: RobotInterface, candidate: GraspCandidate) -> float:
     return width
 
 
-def verify_lift(robot: RobotInterface) -> float:
+def lost_hold(width_m: float, held_width_m: float) -> bool:
+    """Return True when the jaws have closed past the width they gripped at: the object is
+    gone (the jaws hold a target just inside the contact width)."""
+    return width_m < held_width_m - LOST_GRIP_M or width_m < EMPTY_JAWS_M
+
+
+def verify_lift(robot: RobotInterface, held_width_m: float) -> float:
     """Lift 30 cm and hold 5 s (the paper's success test); return the jaw width after.
 
-    Raises SkillFailure grasp.slip when the jaws close on nothing during the hold.
+    Raises SkillFailure grasp.slip when the jaws have closed past their grip: the object
+    slipped out during the lift or the hold.
     """
     control.lift(robot, LIFT_CHECK_M)
     robot.wait(HOLD_CHECK_S)
     width = robot.gripper_width()
-    if width < EMPTY_JAWS_M:
-        raise SkillFailure("grasp.slip", f"jaws closed to {width * 1e3:.1f} mm during the "
-                           f"{HOLD_CHECK_S:.0f} s hold: the object slipped out")
+    if lost_hold(width, held_width_m):
+        raise SkillFailure("grasp.slip", f"jaws closed from {held_width_m * 1e3:.0f} to "
+                           f"{width * 1e3:.0f} mm during the {HOLD_CHECK_S:.0f} s hold: the "
+                           "object slipped out")
     return width
 
 
-def transport(robot: RobotInterface, bin_xy: np.ndarray) -> float:
+def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float) -> float:
     """Carry the held object over ``bin_xy``; return the jaw width on arrival.
 
     The base drives along the lane in front of the bins, then up to the bin facing it, so it
@@ -188,18 +201,30 @@ def transport(robot: RobotInterface, bin_xy: np.ndarray) -> float:
                 lambda: control.align_cylinder(robot, bin_xy)):
         leg()
         width = robot.gripper_width()
-        if width < EMPTY_JAWS_M:
-            raise SkillFailure("transport.drop", f"jaws closed to {width * 1e3:.1f} mm on the "
-                               "way to the bin: the object fell")
+        if lost_hold(width, held_width_m):
+            raise SkillFailure("transport.drop", f"jaws closed from {held_width_m * 1e3:.0f} "
+                               f"to {width * 1e3:.0f} mm on the way to the bin: the object fell")
     return width
 
 
-def drop(robot: RobotInterface) -> None:
-    """Lower the held object to just above the bin's rim, open the jaws and let it fall."""
+def drop(robot: RobotInterface) -> float:
+    """Lower the held object to just above the bin's rim, open the jaws and let it fall;
+    return the jaw width reached.
+
+    A jaw that did not open (the object wedged between the pads) is opened again after a
+    small lift, up to three times.
+    """
     robot.move_joints({"arm_lift": control.cylinder_lift(robot, DROP_HEIGHT_M)})
-    robot.command_gripper(0.135)
+    width = robot.command_gripper(MAX_THROW_M)
+    for _ in range(3):
+        if width > MAX_THROW_M - 0.01:
+            break
+        control.lift(robot, 0.02)
+        robot.command_gripper(width - 0.01)
+        width = robot.command_gripper(MAX_THROW_M)
     robot.wait(1.0)
     robot.move_joints({"arm_lift": control.CARRY_LIFT_M})
+    return width
 
 
 def return_home(robot: RobotInterface) -> None:

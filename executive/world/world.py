@@ -26,6 +26,7 @@ from .tracker import BaseTracker
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
 OPEN_FORCE_SCALE = 5.0
+SQUEEZE_M = 0.015
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
 
@@ -319,7 +320,20 @@ class World:
             last = width
             if abs(width - 2 * half) < 1e-3 or still > 24:
                 break
+        if closing_to_grasp:
+            self._squeeze()
         return self.measured_gripper_width()
+
+    def _squeeze(self) -> None:
+        """Hold the jaws at their symmetric contact width, a little inside it.
+
+        Two equal force-limited fingers both driven to zero let a squeezed object drift to one
+        side until a finger reaches its stop, and the object then jams as the jaws open; fixed
+        targets just inside contact keep it centred and bounded.
+        """
+        q = self.robot.positions(FINGER_JOINTS)
+        half = max(0.5 * (q["finger_l"] + q["finger_r"]) - SQUEEZE_M, 0.0)
+        self.robot.hold({"finger_l": half, "finger_r": half})
 
     def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float) -> None:
         """Drive joints along a minimum-jerk trajectory to ``targets``, then wait until they

@@ -18,6 +18,13 @@ from ..perception import Detection
 from .planner import MIN_TCP_HEIGHT_M, GraspCandidate, NoGrasp, filter_excluded, opening_for
 
 
+def _span(centred: np.ndarray, axis: np.ndarray) -> float:
+    """Return the object's extent along ``axis``, robust to the few flying pixels that depth
+    noise leaves at an object's edge."""
+    lo, hi = np.percentile(centred @ axis, (1.0, 99.0))
+    return float(hi - lo)
+
+
 class PcaPlanner:
     """Centroid grasps orthogonal to the principal axis of the object's footprint."""
 
@@ -34,8 +41,7 @@ class PcaPlanner:
         centre = xy.mean(axis=0)
         axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
         along, across = axes[0], axes[1]
-        length = float(np.ptp((xy - centre) @ along))
-        width = float(np.ptp((xy - centre) @ across))
+        length, width = _span(xy - centre, along), _span(xy - centre, across)
         z = max(0.5 * detection.height_m, MIN_TCP_HEIGHT_M)
         theta_across = float(np.arctan2(across[1], across[0]))
         candidates = []
