@@ -99,7 +99,7 @@ def test_pca_closes_the_jaws_across_a_long_objects_axis():
     assert abs(np.cos(best.pose.theta - 0.6)) < 0.1
     axis = np.array([np.cos(0.6), np.sin(0.6)])
     offset = np.array([best.pose.x - 0.8, best.pose.y - 0.1])
-    assert abs(np.cross(axis, offset)) < 0.015
+    assert abs(axis[0] * offset[1] - axis[1] * offset[0]) < 0.015
     assert best.width_m < 0.07
 
 
