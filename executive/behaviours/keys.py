@@ -1,5 +1,10 @@
 """The blackboard keys the stages pass data through, in one place (namespace /declutter)."""
 
+from collections.abc import Iterable
+
+import py_trees
+from py_trees.common import Access
+
 NAMESPACE = "/declutter"
 
 SCENE = "scene"              # pick.Scene from the last survey
@@ -17,3 +22,12 @@ HELD_WIDTH = "held_width"    # jaw width while holding the object
 
 ALL = (SCENE, TARGET, CANDIDATE, CANDIDATES, FAILURE, EXCLUDED, SKIPPED, ATTEMPT, OBJECT,
        FINISHED, ABORTED, HELD_WIDTH)
+
+
+def attach(behaviour: py_trees.behaviour.Behaviour, access: Access = Access.WRITE,
+           names: Iterable[str] = ALL) -> py_trees.blackboard.Client:
+    """Return a blackboard client for ``behaviour`` with ``names`` registered for ``access``."""
+    client = behaviour.attach_blackboard_client(name=behaviour.name, namespace=NAMESPACE)
+    for key in names:
+        client.register_key(key, access=access)
+    return client

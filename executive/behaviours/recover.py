@@ -6,7 +6,7 @@ import time
 from typing import Any
 
 import py_trees
-from py_trees.common import Access, Status
+from py_trees.common import Status
 
 from ..world.world import DeadlineExceeded, MotionTimeout
 from . import keys
@@ -24,9 +24,7 @@ class Recover(py_trees.behaviour.Behaviour):
 
     def __init__(self, name: str = "recover") -> None:
         super().__init__(name)
-        self.bb = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
-        for key in keys.ALL:
-            self.bb.register_key(key, access=Access.WRITE)
+        self.bb = keys.attach(self)
         self.context: MissionContext | None = None
 
     def setup(self, **kwargs: Any) -> None:

@@ -6,7 +6,7 @@ import time
 from typing import Any, ClassVar
 
 import py_trees
-from py_trees.common import Access, Status
+from py_trees.common import Status
 
 from ..skills.failures import SkillFailure
 from ..world.world import DeadlineExceeded, MotionTimeout
@@ -34,9 +34,7 @@ class Stage(py_trees.behaviour.Behaviour):
 
     def __init__(self, name: str | None = None) -> None:
         super().__init__(name or self.title or self.stage)
-        self.bb = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
-        for key in keys.ALL:
-            self.bb.register_key(key, access=Access.WRITE)
+        self.bb = keys.attach(self)
         self.context: MissionContext | None = None
 
     def setup(self, **kwargs: Any) -> None:

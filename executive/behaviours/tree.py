@@ -41,9 +41,7 @@ class Start(py_trees.behaviour.Behaviour):
 
     def __init__(self, name: str = "start") -> None:
         super().__init__(name)
-        self.bb = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
-        for key in keys.ALL:
-            self.bb.register_key(key, access=Access.WRITE)
+        self.bb = keys.attach(self)
 
     def update(self) -> Status:
         for key, value in ((keys.EXCLUDED, []), (keys.SKIPPED, []), (keys.ATTEMPT, 1),
@@ -59,9 +57,7 @@ class NotDone(py_trees.behaviour.Behaviour):
 
     def __init__(self, name: str = "workspace not done?") -> None:
         super().__init__(name)
-        self.bb = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
-        self.bb.register_key(keys.FINISHED, access=Access.READ)
-        self.bb.register_key(keys.ABORTED, access=Access.READ)
+        self.bb = keys.attach(self, Access.READ, (keys.FINISHED, keys.ABORTED))
 
     def update(self) -> Status:
         done = self.bb.get(keys.FINISHED) or self.bb.get(keys.ABORTED)
@@ -74,8 +70,7 @@ class Cleared(py_trees.behaviour.Behaviour):
 
     def __init__(self, name: str = "cleared?") -> None:
         super().__init__(name)
-        self.bb = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
-        self.bb.register_key(keys.FINISHED, access=Access.READ)
+        self.bb = keys.attach(self, Access.READ, (keys.FINISHED,))
 
     def update(self) -> Status:
         if self.bb.get(keys.FINISHED):
