@@ -25,6 +25,9 @@ from .tracker import BaseTracker
 
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
+FREE_SOLVER_ITERATIONS = 30
+ARC_UPDATE_STEPS = 4
+"""The jaw arc's targets follow the fingers at 60 Hz."""
 OPEN_FORCE_SCALE = 5.0
 SQUEEZE_M = 0.015
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
@@ -73,7 +76,7 @@ class World:
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
         p.setPhysicsEngineParameter(
-            fixedTimeStep=TIME_STEP_S, numSolverIterations=SOLVER_ITERATIONS,
+            fixedTimeStep=TIME_STEP_S, numSolverIterations=FREE_SOLVER_ITERATIONS,
             deterministicOverlappingPairs=1, physicsClientId=self.client)
         self.seed = seed
         self.reality = reality
@@ -117,7 +120,7 @@ class World:
         for _ in range(n):
             if self.deadline_s is not None and self.time_s > self.deadline_s:
                 raise DeadlineExceeded(f"the robot's clock passed {self.deadline_s:.1f} s")
-            if self._arc_radius is not None:
+            if self._arc_radius is not None and self.steps % ARC_UPDATE_STEPS == 0:
                 self._drive_jaw_arc()
             p.stepSimulation(physicsClientId=self.client)
             self.steps += 1
@@ -308,6 +311,9 @@ class World:
             self._joint_offsets["arm_lift"] += MISS_RAISE_M
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
         self.robot.anchor_grip(closing_to_grasp)
+        # A held object needs many solver iterations not to creep; free motion needs few.
+        p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS if closing_to_grasp
+                                    else FREE_SOLVER_ITERATIONS, physicsClientId=self.client)
         opening = 2 * half > self.robot.gripper_width()
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
@@ -377,8 +383,8 @@ class World:
         rise = {}
         for finger, arc in zip(FINGER_JOINTS, ARC_JOINTS, strict=True):
             d = min(abs(q[finger] - neutral), radius)
-            rise[arc] = -(radius - np.sqrt(radius**2 - d**2))
-        self.robot.hold(rise)
+            rise[arc] = -(radius - float(np.sqrt(radius**2 - d**2)))
+        self.robot.track(rise)
 
     # -- truth for scoring ------------------------------------------------------------------
 
