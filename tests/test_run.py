@@ -105,3 +105,13 @@ def test_the_tree_command_renders_svg_with_graphviz(mission_path, tmp_path, caps
     out = tmp_path / "tree.svg"
     assert main(["tree", str(mission_path), "--format", "svg", "--out", str(out)]) == 0
     assert out.read_text().lstrip().startswith("<?xml")
+
+
+@pytest.mark.parametrize("controller", ["ik", "ik_tuned"])
+def test_a_whole_body_controller_also_clears_the_workspace(controller, tmp_path):
+    path = tmp_path / "wb.yaml"
+    path.write_text("world: {ids: [battery_box_1], seed: 3}\n"
+                    f"robot: {{controller: {controller}}}\n")
+    report = run_mission(load_mission(path)).report
+    (obj,) = report["objects"]
+    assert obj["fate"] == "placed" and obj["bin"] == "box"

@@ -194,7 +194,13 @@ def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float) ->
     never cuts a corner through a neighbouring bin. Raises SkillFailure transport.drop when the
     jaws have closed on nothing on the way.
     """
-    robot.move_joints({"arm_lift": control.CARRY_LIFT_M})
+    # Carry in the cylinder posture, whatever posture a whole-body grasp left the arm in, so
+    # that aligning the cylinder over the bin puts the object over it.
+    q = robot.joints()
+    carry = {"arm_lift": control.CARRY_LIFT_M}
+    if any(abs(q[j] - v) > 1e-3 for j, v in control.CYLINDER_POSTURE.items()):
+        carry.update(control.CYLINDER_POSTURE, wrist_roll=q["wrist_roll"])
+    robot.move_joints(carry)
     lane = np.array([bin_xy[0] + BIN_LANE_M, bin_xy[1], np.pi])
     width = robot.gripper_width()
     for leg in (lambda: control.go_to(robot, lane),
