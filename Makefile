@@ -22,9 +22,10 @@ test: $(STAMP)
 	$(BIN)/pytest
 
 bench: $(STAMP)
-	$(BIN)/executive world imprecision --trials 40
+	$(BIN)/executive world imprecision --trials 49 --workers 2
 	$(BIN)/executive world noise
 	$(BIN)/executive world speed
+	$(BIN)/executive bench declutter missions/machine_shop.yaml --seeds 1-5 --workers 2
 
 clean:
 	rm -rf $(VENV) build *.egg-info
