@@ -25,7 +25,7 @@ from .tracker import BaseTracker
 
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
-FREE_SOLVER_ITERATIONS = 30
+"""Fewer let a held object creep out of the jaws (30 cost 0.6 objects a trial over 5 seeds)."""
 ARC_UPDATE_STEPS = 4
 """The jaw arc's targets follow the fingers at 60 Hz."""
 OPEN_FORCE_SCALE = 5.0
@@ -76,7 +76,7 @@ class World:
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
         p.setPhysicsEngineParameter(
-            fixedTimeStep=TIME_STEP_S, numSolverIterations=FREE_SOLVER_ITERATIONS,
+            fixedTimeStep=TIME_STEP_S, numSolverIterations=SOLVER_ITERATIONS,
             deterministicOverlappingPairs=1, physicsClientId=self.client)
         self.seed = seed
         self.reality = reality
@@ -311,9 +311,6 @@ class World:
             self._joint_offsets["arm_lift"] += MISS_RAISE_M
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
         self.robot.anchor_grip(closing_to_grasp)
-        # A held object needs many solver iterations not to creep; free motion needs few.
-        p.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS if closing_to_grasp
-                                    else FREE_SOLVER_ITERATIONS, physicsClientId=self.client)
         opening = 2 * half > self.robot.gripper_width()
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
