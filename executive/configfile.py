@@ -127,11 +127,12 @@ def expect_mapping(node: Node) -> list[Problem]:
     return [] if isinstance(node.value, dict) else [node.problem("expected a mapping")]
 
 
-def expect_number(node: Node, lo: float | None = None, hi: float | None = None) -> list[Problem]:
-    """Return a problem when ``node`` is not a number within [lo, hi]."""
+def expect_number(node: Node, lo: float | None = None, hi: float | None = None,
+                  range_name: str = "range") -> list[Problem]:
+    """Return a problem when ``node`` is not a number within [lo, hi] (the ``range_name``)."""
     v = node.value
     if isinstance(v, bool) or not isinstance(v, int | float):
         return [node.problem(f"expected a number, got {v!r}")]
     if (lo is not None and v < lo) or (hi is not None and v > hi):
-        return [node.problem(f"{v} is outside the range [{lo}, {hi}]")]
+        return [node.problem(f"{v} is outside the {range_name} [{lo}, {hi}]")]
     return []

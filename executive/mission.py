@@ -138,11 +138,7 @@ class _Reader:
 def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
     f = r.mapping(node, ("objects", "per_class", "levels", "seed", "reality", "ids"))
     objects = r.choice(f.get("objects"), "machine_shop", OBJECT_SETS, "object set")
-    levels = tuple(int(r.number(n, 1, 1, 3, integer=True)) for n in
-                   (f["levels"].value if "levels" in f and isinstance(f["levels"].value, list)
-                    else []))
-    if "levels" in f and not isinstance(f["levels"].value, list):
-        r.problems.append(f["levels"].problem("expected a list of levels, e.g. [1, 2, 3]"))
+    levels = tuple(r.items(f.get("levels"), lambda n: int(r.number(n, 1, 1, 3, integer=True))))
     realities = tuple(r.items(f.get("reality"), lambda n: _reality(r, n, base))) \
         if "reality" in f else (str(reality_path("hsr")),)
     ids = tuple(r.items(f.get("ids"), lambda n: _object_id(r, n)))

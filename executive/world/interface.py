@@ -114,9 +114,7 @@ class RobotInterface:
 
         Each fix is the true pose plus noise of the given size, as a laser localiser reports it.
         """
-        rng = self._world._noise_rng
         for _ in range(scans):
             self._world.wait(1.0 / scans)
-            fix = self._world.robot.base_pose() + rng.standard_normal(3) * (
-                sigma_xy_m, sigma_xy_m, sigma_yaw_rad)
+            fix = self._world.localisation_fix(sigma_xy_m, sigma_yaw_rad)
             self._world.tracker.update(fix, sigma_xy_m, sigma_yaw_rad)

@@ -154,10 +154,8 @@ def _parse_effect(item: Node) -> tuple[Effect | None, list[Problem]]:
         for key, value in params_node.value.items():
             if key in cls.prior:
                 lo, hi = cls.prior[key]
-                found = expect_number(value, lo, hi)
-                problems += [p if "outside" not in p.message else
-                             value.problem(f"{value.value} is outside the prior range [{lo}, {hi}]")
-                             for p in found]
+                found = expect_number(value, lo, hi, range_name="prior range")
+                problems += found
                 if not found:
                     params[key] = float(value.value)
     if problems:

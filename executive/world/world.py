@@ -242,6 +242,11 @@ class World:
                 p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=self.client)
         self._slippery.clear()
 
+    def localisation_fix(self, sigma_xy_m: float, sigma_yaw_rad: float) -> np.ndarray:
+        """Return a laser localiser's fix of the base pose: the truth plus its noise."""
+        noise = self._noise_rng.standard_normal(3) * (sigma_xy_m, sigma_xy_m, sigma_yaw_rad)
+        return self.robot.base_pose() + noise
+
     def measured_joints(self) -> dict[str, float]:
         """Return the joint encoders' readings: true positions less the unseen settling error."""
         q = self.robot.positions()
