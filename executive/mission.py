@@ -24,10 +24,10 @@ from .configfile import (
 from .faults import STAGES, FaultSpec, check_fault
 from .recovery import ACTIONS, DEFAULT_TABLE, Rung
 from .skills.control import CONTROLLERS
+from .skills.grasping.planner import POLICIES
 from .world.reality import reality_path
 
 OBJECT_SETS = ("machine_shop", "benchmark")
-POLICIES = ("pca",)
 DEFAULT_TIMEOUTS_S = {"perceive": 60.0, "choose": 10.0, "plan": 10.0, "align": 90.0,
                       "grasp": 60.0, "verify": 30.0, "transport": 120.0, "drop": 30.0,
                       "return": 120.0}

@@ -74,7 +74,7 @@ def build_scene(world: World, mission: Mission, rng: np.random.Generator) -> lis
 def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionRun:
     """Run ``mission`` to its end; return the report, the trial log and the tree.
 
-    Raises ModelFileError when the classifier file cannot be read.
+    Raises ModelFileError when the classifier or grasp model file cannot be read.
     """
     options = options or RunOptions()
     seed = mission.world.seed if options.seed is None else options.seed
@@ -123,7 +123,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
             options.on_record(entry)
 
     context = MissionContext(
-        robot=robot, classifier=classifier, planner=planner_named(mission.policy),
+        robot=robot, classifier=classifier, planner=planner_named(mission.policy, seed),
         controller=mission.controller,
         recovery=RecoveryMachine(dict(mission.recovery.table),
                                  mission.recovery.max_attempts_per_object,

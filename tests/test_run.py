@@ -115,3 +115,13 @@ def test_a_whole_body_controller_also_clears_the_workspace(controller, tmp_path)
     report = run_mission(load_mission(path)).report
     (obj,) = report["objects"]
     assert obj["fate"] == "placed" and obj["bin"] == "box"
+
+
+@pytest.mark.parametrize("policy", ["dexnet_mm", "dexnet4"])
+def test_a_dex_net_policy_also_clears_the_workspace(policy, tmp_path):
+    path = tmp_path / "dexnet.yaml"
+    path.write_text("world: {ids: [pvc_pipe_1], seed: 3}\n"
+                    f"grasp: {{policy: {policy}}}\n")
+    report = run_mission(load_mission(path)).report
+    (obj,) = report["objects"]
+    assert obj["fate"] == "placed" and obj["bin"] == "tube"

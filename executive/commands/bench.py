@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from rich.console import Console
 from rich.table import Table
@@ -39,6 +40,46 @@ def cmd_bench_declutter(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_grasp(args: argparse.Namespace) -> int:
+    """Run the paper's grasp experiment; print success per policy and level beside Fig. 6."""
+    from ..experiments.grasp_bench import grasp_bench
+    from ..skills.classify import ModelFileError
+    from ..skills.grasping.planner import POLICIES
+
+    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    unknown = [p for p in policies if p not in POLICIES]
+    if unknown:
+        print(f"error: --policies: unknown {', '.join(unknown)}; expected some of "
+              f"{', '.join(POLICIES)}", file=sys.stderr)
+        return 2
+    objects = [int(o) for o in args.objects.split(",")] if args.objects else None
+    try:
+        result = grasp_bench(policies, args.attempts, args.seed, args.workers, args.reality,
+                             objects)
+    except ModelFileError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if args.json:
+        if not args.trials:
+            result.pop("trials")
+        print(json.dumps(result, indent=2))
+        return 0
+    table = Table(title=f"Grasp success over {args.attempts} attempts an object "
+                  "(ours | Dex-Net MM Fig. 6)")
+    for column in ("policy", "L1", "L2", "L3", "overall", "plan p50 ms", "plan p95 ms",
+                   "failures"):
+        table.add_column(column, justify="right")
+    for policy, row in result["policies"].items():
+        paper = result["paper_fig6"].get(policy, {})
+        cells = [f"{row[k]:.0%} | {paper[k]:.1%}" if k in row and k in paper else
+                 (f"{row[k]:.0%}" if k in row else "-") for k in ("L1", "L2", "L3")]
+        failures = ", ".join(f"{k} {v}" for k, v in sorted(row["failures"].items()))
+        table.add_row(policy, *cells, f"{row['overall']:.0%}", f"{row['plan_ms_p50']:.0f}",
+                      f"{row['plan_ms_p95']:.0f}", failures or "-")
+    Console().print(table)
+    return 0
+
+
 def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``bench`` and its subcommands to the top-level parser."""
     bench = commands.add_parser("bench", help="long measurements that print figures")
@@ -50,3 +91,13 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     declutter.add_argument("--inject", action="append", metavar="SPEC")
     declutter.add_argument("--json", action="store_true")
     declutter.set_defaults(handler=cmd_bench_declutter)
+    grasp = kinds.add_parser("grasp", help="the paper's grasp experiment (Fig. 6)")
+    grasp.add_argument("--policies", default="dexnet_mm,dexnet4,pca")
+    grasp.add_argument("--attempts", type=int, default=5)
+    grasp.add_argument("--seed", type=int, default=0)
+    grasp.add_argument("--workers", type=int, default=2)
+    grasp.add_argument("--reality", default="hsr")
+    grasp.add_argument("--objects", default=None, help="benchmark indices, e.g. 0,12,20")
+    grasp.add_argument("--json", action="store_true")
+    grasp.add_argument("--trials", action="store_true", help="with --json: every trial too")
+    grasp.set_defaults(handler=cmd_bench_grasp)

@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
 
+from rich.console import Console
 from rich.progress import Progress
 
 T = TypeVar("T")
@@ -17,14 +18,18 @@ R = TypeVar("R")
 
 
 def map_tasks(function: Callable[[T], R], tasks: Sequence[T], workers: int = 1,
-              progress: str | None = None) -> list[R]:
-    """Return ``[function(t) for t in tasks]``, in order, using ``workers`` processes.
+              progress: str | None = None, ray_address: str | None = None) -> list[R]:
+    """Return ``[function(t) for t in tasks]``, in order, using ``workers`` processes, or on
+    the Ray cluster at ``ray_address`` ("local" starts one on this machine).
 
-    ``progress`` names a progress bar drawn on stderr while the tasks run.
+    ``progress`` names a progress bar drawn on stderr while the tasks run. Raises RayMissing
+    when a cluster is asked for and ray is not installed.
     """
     results: list[R] = []
-    with Progress(transient=True, disable=progress is None) as bar:
+    with Progress(transient=True, disable=progress is None, console=Console(stderr=True)) as bar:
         job = bar.add_task(progress or "", total=len(tasks))
+        if ray_address is not None:
+            return _map_on_ray(function, tasks, ray_address, lambda: bar.advance(job))
         if workers <= 1:
             for task in tasks:
                 results.append(function(task))
@@ -35,3 +40,32 @@ def map_tasks(function: Callable[[T], R], tasks: Sequence[T], workers: int = 1,
                 results.append(result)
                 bar.advance(job)
     return results
+
+
+class RayMissing(RuntimeError):
+    """A Ray cluster was asked for but ray is not installed."""
+
+
+def _map_on_ray(function: Callable[[T], R], tasks: Sequence[T], address: str,
+                advance: Callable[[], None]) -> list[R]:
+    try:
+        import ray
+    except ImportError:
+        raise RayMissing("--ray needs ray: pip install 'executive[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        ray.init(address=None if address == "local" else address, log_to_driver=False,
+                 include_dashboard=False)
+    try:
+        remote = ray.remote(function)
+        pending = {remote.remote(t): n for n, t in enumerate(tasks)}
+        results: dict[int, R] = {}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                results[pending.pop(ref)] = ray.get(ref)
+                advance()
+        return [results[n] for n in range(len(tasks))]
+    finally:
+        if started:
+            ray.shutdown()

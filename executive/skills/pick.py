@@ -101,12 +101,14 @@ def plan(planner: GraspPlanner, detection: Detection, obs: Observation,
 
 def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,
           planner: GraspPlanner, classifier: AppearanceClassifier, rng: np.random.Generator,
-          exclude: Sequence[GraspPose] = ()) -> tuple[GraspCandidate, Detection]:
+          exclude: Sequence[GraspPose] = (), check_class: bool = True
+          ) -> tuple[GraspCandidate, Detection]:
     """Stand the graspable cylinder over the grasp, look again from close and refine it.
 
     Returns the refined grasp and the close-up detection. Raises SkillFailure
     control.base_error when the object is not near where it should be after the move,
-    perceive.misclassify when the close view disagrees with the first class, and
+    perceive.misclassify when the close view disagrees with the first class (if
+    ``check_class``), and
     control.ik_fail when the grasp height is outside the arm lift's range.
     """
     robot.move_joints(control.LOOK)
@@ -117,7 +119,7 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     if offset > RELOCATE_TOLERANCE_M:
         raise SkillFailure("control.base_error", f"after the base move the object is "
                            f"{offset * 1e3:.0f} mm from where it was seen")
-    if close.label != detection.label:
+    if check_class and close.label != detection.label:
         raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
                            f"({close.confidence:.0%}), first view said {detection.label}")
     refined = plan(planner, close, scene.observation, exclude)

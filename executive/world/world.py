@@ -152,6 +152,14 @@ class World:
         self.objects[body] = PlacedObject(spec, body, physics)
         return body
 
+    def set_object_pose(self, body: int, com_position: Sequence[float],
+                        orientation: Sequence[float]) -> None:
+        """Put an object at rest with its centre of mass at ``com_position`` and the
+        quaternion ``orientation`` (x, y, z, w): set-up only, to rebuild a recorded scene."""
+        p.resetBasePositionAndOrientation(body, com_position, orientation,
+                                          physicsClientId=self.client)
+        p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
     def remove_object(self, body: int) -> None:
         """Take an object out of the scene."""
         p.removeBody(body, physicsClientId=self.client)

@@ -1,0 +1,142 @@
+"""Dex-Net MM Fig. 6: grasp success per policy on the 25 benchmark objects, by level.
+
+The protocol of Sect. V-A: each object alone in front of the robot, the camera pointed at it,
+a grasp planned, the graspable-cylinder controller executing it (the base brings the cylinder
+over the grasp, the robot looks again from close and re-plans, then only the lift and the wrist
+move); success is the object lifted 30 cm and held 5 s. Motion error and depth noise come from
+the reality (``hsr`` by default). Every policy meets the same objects at the same places with
+the same seeds, so the policies differ in their grasps alone.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..skills import pick
+from ..skills.classify import AppearanceClassifier
+from ..skills.control import GraspPose
+from ..skills.failures import SkillFailure
+from ..skills.grasping import GraspCandidate, GraspPlanner, planner_named
+from ..skills.perception import Detection
+from ..world.interface import Observation, RobotInterface
+from ..world.objects import BENCHMARK
+from ..world.reality import load_reality, reality_path
+from ..world.world import MotionTimeout, World
+from .pool import map_tasks
+
+PAPER_FIG_6 = {
+    "pca": {"L1": 0.875, "L2": 0.775, "L3": 0.486},
+    "dexnet4": {"L1": 0.54, "L2": 0.85, "L3": 0.686},
+    "dexnet_mm": {"L1": 1.0, "L2": 1.0, "L3": 0.857},
+}
+PLACE_X_M = (0.60, 0.75)
+PLACE_Y_M = (-0.12, 0.12)
+TOO_HIGH_M = 0.010
+"""A failed grasp whose fingertips stayed this far above the object's lowest grasp band."""
+
+
+@dataclass(frozen=True)
+class GraspTrial:
+    """One attempt: which policy, which benchmark object, which attempt, the reality."""
+
+    policy: str
+    object_index: int
+    attempt: int
+    seed: int
+    reality: str
+
+
+class TimedPlanner:
+    """A planner that records how long each of its plans takes."""
+
+    def __init__(self, planner: GraspPlanner) -> None:
+        self.planner = planner
+        self.name = planner.name
+        self.times_ms: list[float] = []
+
+    def plan(self, detection: Detection, obs: Observation,
+             exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
+        """Return the wrapped planner's grasps, timing the call."""
+        start = time.perf_counter()
+        try:
+            return self.planner.plan(detection, obs, exclude)
+        finally:
+            self.times_ms.append((time.perf_counter() - start) * 1e3)
+
+
+def trial_seed(base: int, object_index: int, attempt: int) -> int:
+    """Return the seed of one object's attempt: the same for every policy."""
+    return base * 10_000 + object_index * 10 + attempt
+
+
+def run_trial(trial: GraspTrial) -> dict:
+    """Run one attempt; return its outcome, the planning times and what the grasp was."""
+    spec = BENCHMARK[trial.object_index]
+    rng = np.random.default_rng(trial.seed)
+    reality = load_reality(reality_path(trial.reality))
+    outcome: dict = {"policy": trial.policy, "object": spec.id, "level": spec.level,
+                     "attempt": trial.attempt, "seed": trial.seed}
+    planner = TimedPlanner(planner_named(trial.policy, seed=trial.seed))
+    classifier = AppearanceClassifier.load()
+    with World(seed=trial.seed, reality=reality) as world:
+        body = world.add_object(spec, rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M),
+                                float(rng.uniform(-np.pi, np.pi)))
+        world.settle(0.5)
+        lo, hi = world.object_aabb(body)
+        robot = RobotInterface(world)
+        grasp: GraspCandidate | None = None
+        try:
+            scene = pick.look(robot, classifier, rng)
+            target = pick.choose_nearest(scene, robot)
+            first = pick.plan(planner, target, scene.observation)
+            grasp, _ = pick.align(robot, first, target, planner, classifier, rng,
+                                  check_class=False)
+            held = pick.grasp(robot, grasp)
+            pick.verify_lift(robot, held)
+            outcome["result"] = "success" if body in world.held_objects() else "not_held"
+        except SkillFailure as failure:
+            outcome["result"] = failure.kind
+        except MotionTimeout:
+            outcome["result"] = "control.timeout"
+        if grasp is not None:
+            outcome["grasp"] = grasp.as_dict()
+            outcome["grasp_above_top_m"] = float(grasp.pose.z - hi[2])
+            outcome["tips_above_floor_m"] = float(grasp.pose.z - 0.005 - lo[2])
+    outcome["plan_ms"] = planner.times_ms
+    return outcome
+
+
+def grasp_bench(policies: list[str], attempts: int = 5, seed: int = 0, workers: int = 1,
+                reality: str = "hsr", objects: list[int] | None = None) -> dict:
+    """Return per policy the success rate by level and overall, planning times and the
+    failures by kind, with the paper's Fig. 6 beside."""
+    indices = list(range(len(BENCHMARK))) if objects is None else objects
+    trials = [GraspTrial(policy, i, a, trial_seed(seed, i, a), reality)
+              for i in indices for a in range(attempts) for policy in policies]
+    results = map_tasks(run_trial, trials, workers, progress="grasp trials")
+    summary = {"attempts": attempts, "seed": seed, "reality": reality, "policies": {},
+               "paper_fig6": PAPER_FIG_6, "trials": results}
+    for policy in policies:
+        mine = [r for r in results if r["policy"] == policy]
+        rates = {}
+        for level in (1, 2, 3):
+            at_level = [r for r in mine if r["level"] == level]
+            if at_level:
+                rates[f"L{level}"] = float(np.mean([r["result"] == "success" for r in at_level]))
+        times = [t for r in mine for t in r["plan_ms"]]
+        failures = Counter(r["result"] for r in mine if r["result"] != "success")
+        per_object = Counter(r["object"] for r in mine if r["result"] == "success")
+        summary["policies"][policy] = {
+            **rates, "overall": float(np.mean([r["result"] == "success" for r in mine])),
+            "plan_ms_p50": float(np.percentile(times, 50)) if times else None,
+            "plan_ms_p95": float(np.percentile(times, 95)) if times else None,
+            "failures": dict(failures),
+            "successes_per_object": {r["object"]: per_object.get(r["object"], 0)
+                                     for r in mine},
+        }
+    return summary

@@ -1,0 +1,67 @@
+"""Dex-Net planners: the cross-entropy policy over a sampler and a trained GQ-CNN.
+
+``dexnet_mm`` samples with the world-frame height offset and a 3 mm edge threshold, and scores
+with a network trained on tilted cameras and perturbed labels; ``dexnet4`` is the Dex-Net 4.0
+baseline: the camera-ray depth offset, a 5 mm threshold, a network trained on a vertical camera
+with exact labels. Both open the jaws fully, as the networks were trained to expect.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ...world.hsr_model import MAX_THROW_M
+from ...world.interface import Observation
+from ..control import GraspPose
+from ..perception import Detection
+from .cem import CemSettings, CrossEntropyPolicy
+from .gqcnn import TrainedGQCNN, model_path
+from .planner import GraspCandidate, NoGrasp, filter_excluded
+from .sampler import DepthFrame, fill_holes, sampler_for
+
+DEXNET_POLICIES = ("dexnet_mm", "dexnet4")
+REGION_GROW_PX = 6
+"""A detection's mask grown this much: an object's rim edges lie just outside it."""
+
+
+def detection_region(mask: np.ndarray) -> np.ndarray:
+    """Return where a planner samples for a detection: its mask grown by REGION_GROW_PX."""
+    size = 2 * REGION_GROW_PX + 1
+    return cv2.dilate(mask.astype(np.uint8), np.ones((size, size), np.uint8)).astype(bool)
+
+
+class DexNetPlanner:
+    """A Dex-Net policy behind the GraspPlanner interface."""
+
+    def __init__(self, policy: str, model: Path | None = None,
+                 settings: CemSettings | None = None, seed: int = 0) -> None:
+        if policy not in DEXNET_POLICIES:
+            raise ValueError(f"unknown Dex-Net policy '{policy}'; expected one of "
+                             f"{DEXNET_POLICIES}")
+        self.name = policy
+        self.trained = TrainedGQCNN.load(model or model_path(policy))
+        self.policy = CrossEntropyPolicy(sampler_for(policy), self.trained.network,
+                                         settings or CemSettings())
+        self._rng = np.random.default_rng(seed)
+
+    def plan_frame(self, frame: DepthFrame, region: np.ndarray | None = None,
+                   exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
+        """Return the grasps on a depth frame (inside ``region`` if given), best first.
+        Raises NoGrasp when there is no antipodal pair, or all repeat excluded grasps."""
+        result = self.policy.plan(frame, self._rng, region)
+        if not result.grasps:
+            raise NoGrasp("no antipodal pair of depth edges on the object")
+        ranked = [GraspCandidate(g, MAX_THROW_M, float(q), self.name)
+                  for g, q in zip(result.grasps, result.quality, strict=True)]
+        return filter_excluded(ranked, exclude)
+
+    def plan(self, detection: Detection, obs: Observation,
+             exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
+        """Return the grasps on a detected object, best first. Raises NoGrasp when there is
+        none."""
+        frame = DepthFrame(fill_holes(obs.depth_m), obs.intrinsics, obs.T_world_camera)
+        return self.plan_frame(frame, detection_region(detection.mask), exclude)

@@ -1,0 +1,171 @@
+"""Recorded frames from any camera: reading them for planning, and drawing grasps on them.
+
+A frame is a depth image in metres (``.npy``; holes as 0 or NaN), optionally a colour image and
+an object mask of the same size, the pinhole intrinsics, and optionally the camera's pose in a
+world frame with z up (a 4 x 4 matrix in a ``.json`` or ``.npy`` file). Without a pose the
+camera is taken to look straight down at a floor at the median depth.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ...world.camera import Intrinsics, project
+from ...world.hsr_model import MAX_THROW_M
+from .planner import GraspCandidate
+from .sampler import DepthFrame, fill_holes, image_grasps
+
+MAX_DEPTH_M = 10.0
+"""Depths beyond this are taken for millimetres, not metres."""
+
+
+class FrameError(Exception):
+    """A recorded frame cannot be used; ``problems`` says why, each naming its file."""
+
+    def __init__(self, problems: list[str]) -> None:
+        self.problems = problems
+        super().__init__("\n".join(problems))
+
+
+@dataclass(frozen=True)
+class RecordedFrame:
+    """A frame read from files: the depth frame to plan on, the picture to draw on and the
+    region to plan in (None: the whole image)."""
+
+    frame: DepthFrame
+    picture: np.ndarray
+    region: np.ndarray | None
+
+
+def parse_intrinsics(text: str, width: int, height: int) -> Intrinsics:
+    """Return intrinsics from "fx,fy,cx,cy". Raises ValueError saying what is wrong."""
+    try:
+        fx, fy, cx, cy = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"--intrinsics: expected fx,fy,cx,cy in pixels, got '{text}'") from None
+    if fx <= 0 or fy <= 0:
+        raise ValueError(f"--intrinsics: focal lengths must be positive, got {fx}, {fy}")
+    return Intrinsics(width, height, fx, fy, cx, cy)
+
+
+def _read_pose(path: Path) -> np.ndarray:
+    if path.suffix == ".npy":
+        pose = np.load(path)
+    else:
+        pose = np.asarray(json.loads(path.read_text()), dtype=float)
+    if pose.shape != (4, 4) or not np.allclose(pose[3], (0, 0, 0, 1)):
+        raise ValueError(f"{path}: expected a 4 x 4 homogeneous transform, got shape "
+                         f"{pose.shape}")
+    R = pose[:3, :3]
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-3):
+        raise ValueError(f"{path}: the rotation part is not orthonormal")
+    return pose
+
+
+def looking_down(depth_m: np.ndarray) -> np.ndarray:
+    """Return T_world_camera for a camera looking straight down at a floor (z = 0) at the
+    median valid depth."""
+    valid = depth_m[np.isfinite(depth_m) & (depth_m > 0)]
+    T = np.diag([1.0, -1.0, -1.0, 1.0])
+    T[2, 3] = float(np.median(valid))
+    return T
+
+
+def read_frame(depth: Path, intrinsics: str, rgb: Path | None = None,
+               mask: Path | None = None, camera_pose: Path | None = None) -> RecordedFrame:
+    """Return the frame stored in the given files. Raises FrameError listing every problem
+    found, each with its file."""
+    problems: list[str] = []
+    depth_m = None
+    try:
+        depth_m = np.load(depth).astype(np.float64)
+        if depth_m.ndim != 2:
+            problems.append(f"{depth}: expected a 2-D depth image, got shape {depth_m.shape}")
+            depth_m = None
+        elif not np.any(np.isfinite(depth_m) & (depth_m > 0)):
+            problems.append(f"{depth}: no pixel has depth (all 0 or NaN)")
+            depth_m = None
+        elif np.nanmax(depth_m) > MAX_DEPTH_M:
+            problems.append(f"{depth}: depths up to {np.nanmax(depth_m):.0f}: give metres, "
+                            "not millimetres")
+            depth_m = None
+    except (OSError, ValueError) as err:
+        problems.append(f"{depth}: not a readable .npy depth image ({err})")
+    shape = depth_m.shape if depth_m is not None else None
+    k = None
+    try:
+        h, w = shape or (480, 640)
+        k = parse_intrinsics(intrinsics, w, h)
+    except ValueError as err:
+        problems.append(str(err))
+    picture = _read_image(rgb, shape, problems, cv2.IMREAD_COLOR) if rgb else None
+    region = _read_image(mask, shape, problems, cv2.IMREAD_GRAYSCALE) if mask else None
+    pose = None
+    if camera_pose is not None:
+        try:
+            pose = _read_pose(camera_pose)
+        except (OSError, ValueError) as err:
+            problems.append(str(err) if str(camera_pose) in str(err)
+                            else f"{camera_pose}: {err}")
+    if problems:
+        raise FrameError(problems)
+    assert depth_m is not None and k is not None
+    if region is not None and not region.any():
+        raise FrameError([f"{mask}: the mask marks no pixel"])
+    frame = DepthFrame(fill_holes(depth_m), k, pose if pose is not None else looking_down(depth_m))
+    if picture is None:
+        picture = _depth_picture(frame.depth_m)
+    return RecordedFrame(frame, picture, None if region is None else region > 0)
+
+
+def _read_image(path: Path, shape, problems: list[str], flags: int) -> np.ndarray | None:
+    image = cv2.imread(str(path), flags)
+    if image is None:
+        problems.append(f"{path}: not a readable image")
+        return None
+    if shape is not None and image.shape[:2] != shape:
+        problems.append(f"{path}: image is {image.shape[1]} x {image.shape[0]}, the depth "
+                        f"image {shape[1]} x {shape[0]}")
+        return None
+    return image
+
+
+def _depth_picture(depth_m: np.ndarray) -> np.ndarray:
+    lo, hi = np.percentile(depth_m, (1, 99))
+    grey = np.clip((depth_m - lo) / max(hi - lo, 1e-6) * 255, 0, 255).astype(np.uint8)
+    return cv2.applyColorMap(255 - grey, cv2.COLORMAP_VIRIDIS)
+
+
+def describe(frame: DepthFrame, candidates: list[GraspCandidate]) -> list[dict]:
+    """Return each candidate as the command prints it: pixel, 3D point, angles, width,
+    quality."""
+    image = image_grasps(frame, [c.pose for c in candidates])
+    return [{"pixel": [round(float(u), 1), round(float(v), 1)],
+             "point_m": [round(c.pose.x, 4), round(c.pose.y, 4), round(c.pose.z, 4)],
+             "theta_rad": round(c.pose.theta, 4), "image_angle_rad": round(float(a), 4),
+             "depth_m": round(float(d), 4), "width_m": c.width_m,
+             "quality": round(c.quality, 4)}
+            for c, (u, v, a, d) in zip(candidates, image, strict=True)]
+
+
+def draw(picture: np.ndarray, frame: DepthFrame, candidates: list[GraspCandidate]) -> np.ndarray:
+    """Return ``picture`` (BGR) with the candidates drawn as jaw lines, the chosen one thick
+    and green, the others thin and coloured by quality."""
+    out = picture.copy()
+    for rank in reversed(range(len(candidates))):
+        c = candidates[rank]
+        p = c.pose
+        axis = np.array([np.cos(p.theta), np.sin(p.theta), 0.0])
+        ends = np.array([p.position - axis * MAX_THROW_M / 2, p.position + axis * MAX_THROW_M / 2,
+                         p.position])
+        uv = project(frame.camera_points(ends), frame.intrinsics).round().astype(int)
+        colour = (0, 220, 0) if rank == 0 else (0, int(255 * c.quality), int(255 * (1 - c.quality)))
+        thick = 3 if rank == 0 else 1
+        cv2.line(out, tuple(uv[0]), tuple(uv[1]), colour, thick)
+        cv2.circle(out, tuple(uv[2]), 4 if rank == 0 else 2, colour, -1)
+    return out

@@ -1,0 +1,156 @@
+"""Labelled grasp data for the GQ-CNN, one seeded heap per task.
+
+Each task drops 3-10 objects from 15 cm, renders ``views`` depth images from random cameras
+(the policy's elevation range, 0.75-1.25 m away, Xtion intrinsics and the ``hsr`` reality's
+depth noise), samples grasps with the policy's sampler and labels each by its robust success
+rate on the true geometry (``world.grasp_truth``). Grasps are sampled near objects, as the
+planner samples inside a detection's mask. A grasp becomes its 32 x 32 crop, its depth
+and its label. Tasks are independent: ``generate`` maps them over a process pool or a Ray
+cluster and writes one ``.npz`` shard per scene.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ..experiments.pool import map_tasks
+from ..skills.grasping.gqcnn import crops
+from ..skills.grasping.sampler import DepthFrame, fill_holes, image_grasps, sampler_for
+from ..world.camera import XTION
+from ..world.grasp_truth import robust_quality
+from ..world.heap import Heap, camera_pose, heap_objects
+from ..world.reality import load_reality, reality_path
+
+REGION_GROW_PX = 6
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    """How a policy's training data is made (Dex-Net MM Sect. IV-D and its baseline)."""
+
+    policy: str
+    elevation_deg: tuple[float, float]
+    perturb_m: float
+    views: int = 10
+    grasps_per_view: int = 260
+    distance_m: tuple[float, float] = (0.75, 1.25)
+    objects: tuple[int, int] = (3, 10)
+    perturbations: int = 10
+
+
+DATA_CONFIGS = {
+    "dexnet_mm": DataConfig("dexnet_mm", (10.0, 15.0), 0.0025),
+    "dexnet4": DataConfig("dexnet4", (0.0, 0.0), 0.0),
+}
+"""Dex-Net MM: tilted cameras, labels robust to 2.5 mm; Dex-Net 4.0: a vertical camera, the
+exact grasp labelled."""
+
+
+def sample_region(on_object: np.ndarray) -> np.ndarray:
+    """Return where grasps are sampled: the objects' pixels grown by a few pixels, as a planner
+    samples inside a detection's mask (edges lie on the floor side of an object's rim too)."""
+    grown = cv2.dilate(on_object.astype(np.uint8), np.ones((2 * REGION_GROW_PX + 1,) * 2,
+                                                           np.uint8))
+    return grown.astype(bool)
+
+
+@dataclass(frozen=True)
+class SceneTask:
+    """One heap: its seed, the data config, where its shard goes."""
+
+    seed: int
+    config: DataConfig
+    out: str
+
+
+def scene_grasps(task: SceneTask) -> dict:
+    """Generate, label and write one scene's grasps; return its counts and timing."""
+    start = time.perf_counter()
+    cfg = task.config
+    rng = np.random.default_rng(task.seed)
+    reality = load_reality(reality_path("hsr"))
+    reality.reset(rng)
+    sampler = sampler_for(cfg.policy)
+    rows = {"crops": [], "depth": [], "label": [], "grasp": [], "image": [], "view": []}
+    with Heap(heap_objects(int(rng.integers(cfg.objects[0], cfg.objects[1] + 1)), rng),
+              rng) as heap:
+        com = {b: heap.position(b) for b in heap.bodies}
+        mass = {b: heap.mass(b) for b in heap.bodies}
+        for view in range(cfg.views):
+            T = camera_pose(rng, cfg.elevation_deg, cfg.distance_m)
+            depth, on_object = heap.view(T, reality, rng)
+            frame = DepthFrame(fill_holes(depth), XTION, T)
+            grasps = sampler.sample(frame, cfg.grasps_per_view, rng, sample_region(on_object))
+            if not grasps:
+                continue
+            array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
+            labels = robust_quality(heap.client, array, com, mass, rng, cfg.perturb_m,
+                                    cfg.perturbations)
+            image = image_grasps(frame, grasps)
+            rows["crops"].append(crops(frame.depth_m, image).astype(np.float16))
+            rows["depth"].append(image[:, 3].astype(np.float32))
+            rows["label"].append(labels.astype(np.float32))
+            rows["grasp"].append(array.astype(np.float32))
+            rows["image"].append(image.astype(np.float32))
+            rows["view"].append(np.full(len(grasps), view, np.int16))
+    data = {k: np.concatenate(v) if v else np.zeros((0,)) for k, v in rows.items()}
+    path = Path(task.out) / f"scene_{task.seed:06d}.npz"
+    np.savez_compressed(path, **data)
+    labels = data["label"]
+    return {"seed": task.seed, "grasps": int(len(labels)),
+            "positive": int(np.sum(labels >= 0.5)), "seconds": time.perf_counter() - start}
+
+
+def generate(policy: str, scenes: int, out: Path, seed: int = 0, workers: int = 1,
+             ray_address: str | None = None, views: int | None = None,
+             grasps_per_view: int | None = None) -> dict:
+    """Write ``scenes`` shards of ``policy``'s data under ``out`` and a ``dataset.json``
+    describing them; return that description (grasps, positives, labelled grasps a second per
+    core). Raises ValueError for a policy without training data."""
+    if policy not in DATA_CONFIGS:
+        raise ValueError(f"no training data for policy '{policy}'; expected one of "
+                         f"{sorted(DATA_CONFIGS)}")
+    config = DATA_CONFIGS[policy]
+    if views is not None:
+        config = DataConfig(**{**asdict(config), "views": views})
+    if grasps_per_view is not None:
+        config = DataConfig(**{**asdict(config), "grasps_per_view": grasps_per_view})
+    out.mkdir(parents=True, exist_ok=True)
+    tasks = [SceneTask(seed * 100_000 + n, config, str(out)) for n in range(scenes)]
+    start = time.perf_counter()
+    results = map_tasks(scene_grasps, tasks, workers, progress=f"{policy} scenes",
+                        ray_address=ray_address)
+    wall = time.perf_counter() - start
+    grasps = sum(r["grasps"] for r in results)
+    busy = sum(r["seconds"] for r in results)
+    summary = {"policy": policy, "config": asdict(config), "scenes": scenes, "seed": seed,
+               "grasps": grasps, "positive": sum(r["positive"] for r in results),
+               "wall_s": wall, "grasps_per_s_per_core": grasps / max(busy, 1e-9),
+               "shards": sorted(f"scene_{t.seed:06d}.npz" for t in tasks)}
+    (out / "dataset.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def load(directory: Path) -> dict[str, np.ndarray]:
+    """Return every shard under ``directory`` joined: crops, depth, label, grasp, image, and
+    the scene seed of each row. Raises FileNotFoundError when there is none."""
+    shards = sorted(directory.glob("scene_*.npz"))
+    if not shards:
+        raise FileNotFoundError(f"{directory}: no scene_*.npz shards (make them with "
+                                "`executive grasp dataset`)")
+    parts: dict[str, list[np.ndarray]] = {}
+    for shard in shards:
+        with np.load(shard) as data:
+            if len(data["label"]) == 0:
+                continue
+            for key in ("crops", "depth", "label", "grasp", "image"):
+                parts.setdefault(key, []).append(data[key])
+            seed = int(shard.stem.split("_")[1])
+            parts.setdefault("scene", []).append(np.full(len(data["label"]), seed))
+    return {k: np.concatenate(v) for k, v in parts.items()}
