@@ -41,7 +41,8 @@ def cmd_train(args: argparse.Namespace) -> int:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = Path(args.out) if args.out else model_path(args.policy)
-    model.info["command"] = (f"executive grasp train --data DATA --policy {args.policy} "
+    data = args.data if not Path(args.data).is_absolute() else "DATA"
+    model.info["command"] = (f"executive grasp train --data {data} --policy {args.policy} "
                              f"--epochs {args.epochs} --seed {args.seed}")
     model.save(out)
     print(json.dumps({"out": str(out), **model.info}, indent=2))

@@ -35,11 +35,18 @@ def map_tasks(function: Callable[[T], R], tasks: Sequence[T], workers: int = 1,
                 results.append(function(task))
                 bar.advance(job)
             return results
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_one_thread) as pool:
             for result in pool.map(function, tasks):
                 results.append(result)
                 bar.advance(job)
     return results
+
+
+def _one_thread() -> None:
+    """Keep each worker's torch to one thread: the workers share the cores between them."""
+    import torch
+
+    torch.set_num_threads(1)
 
 
 class RayMissing(RuntimeError):

@@ -8,6 +8,7 @@ its axis is the same grasp). The record saved with the weights says how it was m
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -80,12 +81,22 @@ def train_gqcnn(data_dir: Path, policy: str, epochs: int = 8, seed: int = 0,
                 bar.advance(job, len(rows))
             schedule.step()
     network.eval()
-    info = {"policy": policy, "data": str(data_dir), "epochs": epochs, "seed": seed,
+    info = {"policy": policy, "data": _dataset_record(data_dir), "epochs": epochs, "seed": seed,
             "train_grasps": int(len(train_idx)), "train_s": time.perf_counter() - start,
             "held_out": evaluate(network, crops[test_idx], depth[test_idx], label[test_idx]),
             "train": evaluate(network, crops[train_idx[:20000]], depth[train_idx[:20000]],
                               label[train_idx[:20000]])}
     return TrainedGQCNN(network, info)
+
+
+def _dataset_record(data_dir: Path) -> dict:
+    """Return how the dataset was made (from its dataset.json), without local paths."""
+    described = data_dir / "dataset.json"
+    if not described.is_file():
+        return {}
+    record = json.loads(described.read_text())
+    return {k: record[k] for k in ("policy", "scenes", "seed", "grasps", "positive", "config")
+            if k in record}
 
 
 def _flip(crops: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -7,8 +7,9 @@ reason it can fail:
 1. ``collision``: the open fingers (or the palm) meet something on the way down to z;
 2. ``miss``: closing, the jaws meet nothing, or close to under 3 mm (the executive reads that
    as empty jaws);
-3. ``two_objects`` / ``friction``: the jaws touch different bodies, or a contact normal lies
-   outside the friction cone of the jaw axis (the object squeezes out);
+3. ``two_objects`` / ``off_pad`` / ``friction``: the jaws touch different bodies, or touch the
+   object with a pad's edge only (a light object is turned out of the jaws), or a contact
+   normal lies outside the friction cone of the jaw axis (the object squeezes out);
 4. ``torque``: gravity's torque about the jaw axis exceeds what the pads resist (a long object
    gripped far from its centre of mass swings out).
 
@@ -30,18 +31,20 @@ FINGER_WIDTH_M = 0.025
 FINGER_THICKNESS_M = 0.012
 TIP_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 PALM_HALF_ACROSS_M = 0.03
-CONTACT_FRICTION = 0.6
-"""Object against pad; the world's pads are rougher, so this errs on the safe side."""
+CONTACT_FRICTION = 0.9
+"""Object against pad: pybullet multiplies the pads' 1.5 by the objects' typical 0.6."""
 TORQUE_CAPACITY_NM = 0.15
 """Torque about the jaw axis the two pads resist before the object swings."""
 MIN_GRIP_M = 0.003
 CONTACT_BAND_M = 0.002
 RAY_TOP_M = 0.6
 BATCH = 8192
-REASONS = ("ok", "collision", "miss", "two_objects", "friction", "torque")
+REASONS = ("ok", "collision", "miss", "two_objects", "off_pad", "friction", "torque")
 
 _ACROSS = (-0.9, 0.0, 0.9)
 _HEIGHTS_ABOVE_TIP_M = (0.004, 0.015, 0.035)
+_CENTRE_RAYS = np.array([c == 0.0 for _ in _HEIGHTS_ABOVE_TIP_M for c in _ACROSS])
+"""Which closing rays run along a pad's centre line."""
 
 
 @dataclass(frozen=True)
@@ -136,15 +139,17 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
         touching = hit & (travel <= stop[:, None] + CONTACT_BAND_M)
         first = np.where(touching, bod, -1).max(axis=1)
         mixed = (touching & (bod != first[:, None])).any(axis=1)
+        centred = (touching & _CENTRE_RAYS).any(axis=1)
         mean_normal = (nrm * touching[..., None]).sum(axis=1)
         mean_normal /= np.maximum(np.linalg.norm(mean_normal, axis=1, keepdims=True), 1e-9)
-        return stop, first, mixed, mean_normal
+        return stop, first, mixed, centred, mean_normal
 
     f_body, b_body = np.split(body, split)[1:]
     f_frac, b_frac = np.split(fraction, split)[1:]
     f_norm, b_norm = np.split(normal, split)[1:]
-    stop_p, body_p, mixed_p, normal_p = jaw(hit_fwd, f_frac, f_body, f_norm)
-    stop_m, body_m, mixed_m, normal_m = jaw(hit_back, b_frac, b_body, b_norm)
+    stop_p, body_p, mixed_p, centred_p, normal_p = jaw(hit_fwd, f_frac, f_body, f_norm)
+    stop_m, body_m, mixed_m, centred_m, normal_m = jaw(hit_back, b_frac, b_body, b_norm)
+    off_pad = ~(centred_p & centred_m)
     gap = opening - stop_p - stop_m
     miss = ~np.isfinite(stop_p) | ~np.isfinite(stop_m) | (gap < MIN_GRIP_M)
     two = mixed_p | mixed_m | (body_p != body_m)
@@ -156,13 +161,13 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
         shift = np.where(miss, 0.0, (stop_m - stop_p) / 2)
     grip_mid = centre + shift[:, None] * axis
     torque = np.zeros(n, bool)
-    for k in np.nonzero(~(collision | miss | two))[0]:
+    for k in np.nonzero(~(collision | miss | two | off_pad))[0]:
         com = com_of[int(body_p[k])]
         lever = abs(float((com - grip_mid[k]) @ across[k]))
         torque[k] = mass_of[int(body_p[k])] * 9.81 * lever > TORQUE_CAPACITY_NM
-    reason = np.select([collision, miss, two, friction, torque],
-                       [1, 2, 3, 4, 5], default=0)
-    return Judgement(reason == 0, reason, np.where(np.isin(reason, (0, 4, 5)), body_p, -1))
+    reason = np.select([collision, miss, two, off_pad, friction, torque],
+                       [1, 2, 3, 4, 5, 6], default=0)
+    return Judgement(reason == 0, reason, np.where(np.isin(reason, (0, 4, 5, 6)), body_p, -1))
 
 
 def robust_quality(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],

@@ -3,7 +3,12 @@
 ``dexnet_mm`` samples with the world-frame height offset and a 3 mm edge threshold, and scores
 with a network trained on tilted cameras and perturbed labels; ``dexnet4`` is the Dex-Net 4.0
 baseline: the camera-ray depth offset, a 5 mm threshold, a network trained on a vertical camera
-with exact labels. Both open the jaws fully, as the networks were trained to expect.
+with exact labels.
+
+The networks were trained on labels with the jaws open fully (135 mm), the most cautious
+opening; planners open them only as far as the object needs about the grasp (as the PCA planner
+does), which never collides where the full opening would not, and keeps the HSR's finger tips,
+which drop as the jaws close along their arc, from being driven into the floor.
 """
 
 from __future__ import annotations
@@ -20,12 +25,26 @@ from ..control import GraspPose
 from ..perception import Detection
 from .cem import CemSettings, CrossEntropyPolicy
 from .gqcnn import TrainedGQCNN, model_path
-from .planner import GraspCandidate, NoGrasp, filter_excluded
+from .planner import GraspCandidate, NoGrasp, filter_excluded, opening_for
 from .sampler import DepthFrame, fill_holes, sampler_for
 
 DEXNET_POLICIES = ("dexnet_mm", "dexnet4")
 REGION_GROW_PX = 6
 """A detection's mask grown this much: an object's rim edges lie just outside it."""
+JAW_HALF_WIDTH_M = 0.0125
+"""Half a finger's width: object points this close to the jaw axis are between the pads."""
+
+
+def opening_about(grasp: GraspPose, points: np.ndarray) -> float:
+    """Return how wide to open the jaws for ``grasp`` on an object of world ``points`` (N, 3):
+    twice the farthest point from the grasp centre along the jaw axis, among the points
+    between the pads, plus the margin ``opening_for`` adds; the full throw when none is."""
+    axis = np.array([np.cos(grasp.theta), np.sin(grasp.theta)])
+    offset = points[:, :2] - (grasp.x, grasp.y)
+    between = np.abs(offset @ (-axis[1], axis[0])) < JAW_HALF_WIDTH_M
+    if not between.any():
+        return MAX_THROW_M
+    return opening_for(2.0 * float(np.abs(offset[between] @ axis).max()))
 
 
 def detection_region(mask: np.ndarray) -> np.ndarray:
@@ -49,13 +68,16 @@ class DexNetPlanner:
         self._rng = np.random.default_rng(seed)
 
     def plan_frame(self, frame: DepthFrame, region: np.ndarray | None = None,
-                   exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
-        """Return the grasps on a depth frame (inside ``region`` if given), best first.
+                   exclude: Sequence[GraspPose] = (),
+                   object_points: np.ndarray | None = None) -> list[GraspCandidate]:
+        """Return the grasps on a depth frame (inside ``region`` if given), best first, each
+        opening as far as ``object_points`` (world, N x 3) need, or fully without them.
         Raises NoGrasp when there is no antipodal pair, or all repeat excluded grasps."""
         result = self.policy.plan(frame, self._rng, region)
         if not result.grasps:
             raise NoGrasp("no antipodal pair of depth edges on the object")
-        ranked = [GraspCandidate(g, MAX_THROW_M, float(q), self.name)
+        ranked = [GraspCandidate(g, MAX_THROW_M if object_points is None
+                                 else opening_about(g, object_points), float(q), self.name)
                   for g, q in zip(result.grasps, result.quality, strict=True)]
         return filter_excluded(ranked, exclude)
 
@@ -64,4 +86,5 @@ class DexNetPlanner:
         """Return the grasps on a detected object, best first. Raises NoGrasp when there is
         none."""
         frame = DepthFrame(fill_holes(obs.depth_m), obs.intrinsics, obs.T_world_camera)
-        return self.plan_frame(frame, detection_region(detection.mask), exclude)
+        return self.plan_frame(frame, detection_region(detection.mask), exclude,
+                               detection.points)

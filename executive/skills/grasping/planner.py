@@ -13,7 +13,7 @@ from ...world.interface import Observation
 from ..control import GraspPose
 from ..perception import Detection
 
-MIN_TCP_HEIGHT_M = 0.008
+MIN_TCP_HEIGHT_M = 0.011
 """The grasp point stays this high so the finger tips (5 mm below it) clear the floor."""
 EXCLUSION_RADIUS_M = 0.01
 EXCLUSION_ANGLE_RAD = np.deg2rad(15.0)
