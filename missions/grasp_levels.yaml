@@ -8,4 +8,4 @@ world:
   seed: 1
   reality: [hsr]
 grasp:
-  policy: pca
+  policy: dexnet_mm

@@ -10,7 +10,7 @@ world:
 robot:
   controller: cylinder
 grasp:
-  policy: pca
+  policy: dexnet_mm
 recovery:
   max_attempts_per_object: 4
   max_failures: 30

@@ -103,9 +103,10 @@ def test_true_labels_tell_a_good_grasp_from_a_miss_a_collision_and_two_objects()
             [0.0, -0.005, 0.02, 0.0],     # across the first box: holds
             [0.3, 0.3, 0.02, 0.0],        # on the bare floor: closes on nothing
             [0.0, 0.0, 0.02, np.pi / 2],  # jaws along y: a finger lands on the second box
+            [0.0, -0.03, 0.02, 0.0],      # only the pads' edges reach the first box
         ])
         verdicts = [REASONS[r] for r in judge(heap.client, grasps, com, mass).reason]
-        assert verdicts == ["ok", "miss", "collision"]
+        assert verdicts == ["ok", "miss", "collision", "off_pad"]
         # Centred between the boxes, open 125 mm: each jaw meets a different box.
         pinch = judge(heap.client, np.array([[0.0, 0.035, 0.015, np.pi / 2]]), com, mass,
                       opening=0.125).reason
@@ -137,3 +138,17 @@ def test_image_grasp_puts_the_grasp_where_the_camera_sees_it(long_box):
     image = image_grasps(frame, grasps)
     back = frame.world_points(image[:, :2], image[:, 3])
     assert np.allclose(back, [g.position for g in grasps], atol=1e-6)
+
+
+def test_jaws_open_as_far_as_the_object_needs_about_the_grasp():
+    from executive.skills.control import GraspPose
+    from executive.skills.grasping.dexnet import MIN_OPENING_M, opening_about
+
+    # The top of a 60 x 40 mm box, as a detection's points.
+    xs, ys = np.meshgrid(np.linspace(-0.03, 0.03, 31), np.linspace(-0.02, 0.02, 21))
+    points = np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.03)])
+    across_short = opening_about(GraspPose(0.0, 0.0, 0.02, np.pi / 2), points)
+    assert across_short == pytest.approx(0.04 + 0.03)
+    shifted = opening_about(GraspPose(0.01, 0.0, 0.02, 0.0), points)
+    assert shifted == pytest.approx(2 * 0.04 + 0.03)  # the far end is 40 mm from the grasp
+    assert opening_about(GraspPose(0.0, 0.0, 0.02, 0.0), points[:1]) >= MIN_OPENING_M

@@ -33,18 +33,22 @@ REGION_GROW_PX = 6
 """A detection's mask grown this much: an object's rim edges lie just outside it."""
 JAW_HALF_WIDTH_M = 0.0125
 """Half a finger's width: object points this close to the jaw axis are between the pads."""
+MIN_OPENING_M = 0.06
+"""Never open less: the grasp lands a few millimetres off, and a thin part of an object seen
+from above can look thinner than it is."""
 
 
 def opening_about(grasp: GraspPose, points: np.ndarray) -> float:
     """Return how wide to open the jaws for ``grasp`` on an object of world ``points`` (N, 3):
     twice the farthest point from the grasp centre along the jaw axis, among the points
-    between the pads, plus the margin ``opening_for`` adds; the full throw when none is."""
+    between the pads, plus the margin ``opening_for`` adds, and at least MIN_OPENING_M; the
+    full throw when no point is between the pads."""
     axis = np.array([np.cos(grasp.theta), np.sin(grasp.theta)])
     offset = points[:, :2] - (grasp.x, grasp.y)
     between = np.abs(offset @ (-axis[1], axis[0])) < JAW_HALF_WIDTH_M
     if not between.any():
         return MAX_THROW_M
-    return opening_for(2.0 * float(np.abs(offset[between] @ axis).max()))
+    return max(opening_for(2.0 * float(np.abs(offset[between] @ axis).max())), MIN_OPENING_M)
 
 
 def detection_region(mask: np.ndarray) -> np.ndarray:
