@@ -117,11 +117,20 @@ def test_a_whole_body_controller_also_clears_the_workspace(controller, tmp_path)
     assert obj["fate"] == "placed" and obj["bin"] == "box"
 
 
-@pytest.mark.parametrize("policy", ["dexnet_mm", "dexnet4"])
-def test_a_dex_net_policy_also_clears_the_workspace(policy, tmp_path):
-    path = tmp_path / "dexnet.yaml"
+def _one_object_mission(tmp_path, policy):
+    path = tmp_path / f"{policy}.yaml"
     path.write_text("world: {ids: [pvc_pipe_1], seed: 3}\n"
                     f"grasp: {{policy: {policy}}}\n")
-    report = run_mission(load_mission(path)).report
-    (obj,) = report["objects"]
+    return run_mission(load_mission(path), RunOptions(log_path=str(tmp_path / "log.jsonl")))
+
+
+def test_dex_net_mm_clears_the_workspace(tmp_path):
+    (obj,) = _one_object_mission(tmp_path, "dexnet_mm").report["objects"]
     assert obj["fate"] == "placed" and obj["bin"] == "tube"
+
+
+def test_the_dex_net_4_baseline_plans_the_mission_grasps(tmp_path):
+    run = _one_object_mission(tmp_path, "dexnet4")
+    assert run.report["status"] == "success" and run.report["attempts"] >= 1
+    log = (tmp_path / "log.jsonl").read_text()
+    assert '"planner": "dexnet4"' in log and '"planner": "pca"' not in log

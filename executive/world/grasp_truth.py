@@ -4,11 +4,13 @@ geometry of a scene with pybullet ray casts.
 A grasp (x, y, z, theta) with the jaws open to ``opening`` is judged in four steps, each a
 reason it can fail:
 
-1. ``collision``: the open fingers (or the palm) meet something on the way down to z;
+1. ``collision``: the open fingers (or the palm) meet something on the way down to z (more
+   than 3 mm above the finger tips: lower edges are pushed aside);
 2. ``miss``: closing, the jaws meet nothing, or close to under 3 mm (the executive reads that
    as empty jaws);
-3. ``two_objects`` / ``off_pad`` / ``friction``: the jaws touch different bodies, or touch the
-   object with a pad's edge only (a light object is turned out of the jaws), or a contact
+3. ``two_objects`` / ``off_pad`` / ``friction``: the jaws touch different bodies, or the object
+   lies under a pad's edge only, not its centre line (a light object is turned out of the
+   jaws), or a contact
    normal lies outside the friction cone of the jaw axis (the object squeezes out);
 4. ``torque``: gravity's torque about the jaw axis exceeds what the pads resist (a long object
    gripped far from its centre of mass swings out).
@@ -36,6 +38,8 @@ CONTACT_FRICTION = 0.9
 TORQUE_CAPACITY_NM = 0.15
 """Torque about the jaw axis the two pads resist before the object swings."""
 MIN_GRIP_M = 0.003
+PUSH_ASIDE_M = 0.003
+"""A finger tip coming down on an edge lower than this pushes it aside, not lands on it."""
 CONTACT_BAND_M = 0.002
 RAY_TOP_M = 0.6
 BATCH = 8192
@@ -75,7 +79,7 @@ def _descent_rays(centre, axis, across, opening):
                 xy = (centre + side * (opening / 2 + along) * axis
                       + c * FINGER_WIDTH_M / 2 * across)
                 starts.append(np.column_stack([xy[:, :2], np.full(len(xy), RAY_TOP_M)]))
-                ends.append(np.column_stack([xy[:, :2], tip]))
+                ends.append(np.column_stack([xy[:, :2], tip + PUSH_ASIDE_M]))
     palm_bottom = centre[:, 2] + TCP_FROM_PALM_M
     for along in (-0.5, 0.0, 0.5):
         for c in (-1.0, 1.0):
@@ -139,7 +143,8 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
         touching = hit & (travel <= stop[:, None] + CONTACT_BAND_M)
         first = np.where(touching, bod, -1).max(axis=1)
         mixed = (touching & (bod != first[:, None])).any(axis=1)
-        centred = (touching & _CENTRE_RAYS).any(axis=1)
+        # The object must lie under the pad's centre line, not only under its edge.
+        centred = (hit & _CENTRE_RAYS & (bod == first[:, None])).any(axis=1)
         mean_normal = (nrm * touching[..., None]).sum(axis=1)
         mean_normal /= np.maximum(np.linalg.norm(mean_normal, axis=1, keepdims=True), 1e-9)
         return stop, first, mixed, centred, mean_normal

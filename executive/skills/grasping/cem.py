@@ -2,7 +2,8 @@
 
 Seeds come from the antipodal sampler; each iteration keeps the top fraction (the elites) and
 draws new grasps from a Gaussian mixture over them, one component per elite with a shared
-diagonal covariance (the elites' spread, shrunk), in the sampler's own parameter space. Every
+diagonal covariance (the elites' spread, shrunk and kept local), in the sampler's own parameter
+space. Every
 set of grasps is cropped and scored in one batch. The answer is the best grasp scored in any
 iteration, with the runners-up that are not near-duplicates of a better one.
 """
@@ -19,6 +20,9 @@ from .sampler import AntipodalSampler, DepthFrame, decode, encode, image_grasps
 
 MIN_SPREAD = np.array([0.002, 0.002, 0.002, 0.002, 0.002])
 """Smallest refit spread per parameter (world: metres; image spaces scale below)."""
+MAX_SPREAD = np.array([0.006, 0.006, 0.005, 0.006, 0.006])
+"""Largest: elites on different objects spread widely, but each component stays local (the
+angle terms: about 10 degrees)."""
 DUPLICATE_RADIUS = 0.01
 
 
@@ -30,7 +34,7 @@ class CemSettings:
     samples: int = 64
     iterations: int = 3
     elite_fraction: float = 0.25
-    shrink: float = 0.5
+    shrink: float = 0.3
 
 
 @dataclass
@@ -82,13 +86,14 @@ class CrossEntropyPolicy:
         quality = self.score(frame, grasps, region)
         seen_grasps, seen_quality = list(grasps), [quality]
         history = []
-        min_spread = MIN_SPREAD * self._scale(frame, space)
+        scale = self._scale(frame, space)
+        min_spread, max_spread = MIN_SPREAD * scale, MAX_SPREAD * scale
         for _ in range(s.iterations):
             elite_count = max(2, int(np.ceil(s.elite_fraction * len(grasps))))
             elite = np.argsort(-quality)[:elite_count]
             history.append(float(quality[elite].mean()))
             vectors = encode(frame, [grasps[i] for i in elite], space)
-            spread = np.maximum(vectors.std(axis=0) * s.shrink, min_spread)
+            spread = np.clip(vectors.std(axis=0) * s.shrink, min_spread, max_spread)
             parents = vectors[rng.integers(len(vectors), size=s.samples)]
             grasps = decode(frame, parents + rng.normal(0.0, 1.0, parents.shape) * spread, space)
             quality = self.score(frame, grasps, region)
