@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet torch==2.13.0
-	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet -e '.[dev,ray]'
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -26,6 +26,8 @@ bench: $(STAMP)
 	$(BIN)/executive world noise
 	$(BIN)/executive world speed
 	$(BIN)/executive bench declutter missions/machine_shop.yaml --seeds 1-5 --workers 2
+	$(BIN)/executive bench grasp --policies dexnet_mm,dexnet4,pca --attempts 5 --workers 2
+	$(BIN)/executive grasp agreement --heaps 16 --grasps 8 --workers 2
 
 clean:
 	rm -rf $(VENV) build *.egg-info
