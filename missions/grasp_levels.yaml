@@ -8,4 +8,4 @@ world:
   seed: 1
   reality: [hsr]
 grasp:
-  policy: dexnet_mm
+  policy: pca

@@ -10,7 +10,7 @@ world:
 robot:
   controller: cylinder
 grasp:
-  policy: dexnet_mm
+  policy: pca
 recovery:
   max_attempts_per_object: 4
   max_failures: 30
