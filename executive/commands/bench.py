@@ -65,17 +65,19 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
         print(json.dumps(result, indent=2))
         return 0
     table = Table(title=f"Grasp success over {args.attempts} attempts an object "
-                  "(ours | Dex-Net MM Fig. 6)")
+                  "(Dex-Net MM Fig. 6 in brackets)")
     for column in ("policy", "L1", "L2", "L3", "overall", "plan p50 ms", "plan p95 ms",
-                   "failures"):
+                   "below top mm", "failures"):
         table.add_column(column, justify="right")
     for policy, row in result["policies"].items():
         paper = result["paper_fig6"].get(policy, {})
-        cells = [f"{row[k]:.0%} | {paper[k]:.1%}" if k in row and k in paper else
+        cells = [f"{row[k]:.0%} ({paper[k] * 100:.1f})" if k in row and k in paper else
                  (f"{row[k]:.0%}" if k in row else "-") for k in ("L1", "L2", "L3")]
         failures = ", ".join(f"{k} {v}" for k, v in sorted(row["failures"].items()))
+        below = row["grasp_below_top_mm_p50"]
         table.add_row(policy, *cells, f"{row['overall']:.0%}", f"{row['plan_ms_p50']:.0f}",
-                      f"{row['plan_ms_p95']:.0f}", failures or "-")
+                      f"{row['plan_ms_p95']:.0f}", "-" if below is None else f"{below:.0f}",
+                      failures or "-")
     Console().print(table)
     return 0
 

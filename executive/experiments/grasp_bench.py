@@ -131,8 +131,10 @@ def grasp_bench(policies: list[str], attempts: int = 5, seed: int = 0, workers: 
         times = [t for r in mine for t in r["plan_ms"]]
         failures = Counter(r["result"] for r in mine if r["result"] != "success")
         per_object = Counter(r["object"] for r in mine if r["result"] == "success")
+        below_top = [-1e3 * r["grasp_above_top_m"] for r in mine if "grasp" in r]
         summary["policies"][policy] = {
             **rates, "overall": float(np.mean([r["result"] == "success" for r in mine])),
+            "grasp_below_top_mm_p50": float(np.median(below_top)) if below_top else None,
             "plan_ms_p50": float(np.percentile(times, 50)) if times else None,
             "plan_ms_p95": float(np.percentile(times, 95)) if times else None,
             "failures": dict(failures),
