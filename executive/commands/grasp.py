@@ -76,8 +76,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     """Plan a grasp on a recorded frame; print it and the next candidates, draw them."""
     from ..skills.classify import ModelFileError
     from ..skills.grasping import NoGrasp
-    from ..skills.grasping.dexnet import DexNetPlanner, detection_region
+    from ..skills.grasping.dexnet import DexNetPlanner
     from ..skills.grasping.recorded import FrameError, describe, draw, read_frame
+    from ..skills.grasping.sampler import sampling_region
 
     try:
         recorded = read_frame(Path(args.depth), args.intrinsics,
@@ -93,7 +94,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     except ModelFileError as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    region = None if recorded.region is None else detection_region(recorded.region)
+    region = None if recorded.region is None else sampling_region(recorded.region)
     try:
         candidates = planner.plan_frame(recorded.frame, region)[: args.top]
     except NoGrasp as err:

@@ -36,8 +36,6 @@ PAPER_FIG_6 = {
 }
 PLACE_X_M = (0.60, 0.75)
 PLACE_Y_M = (-0.12, 0.12)
-TOO_HIGH_M = 0.010
-"""A failed grasp whose fingertips stayed this far above the object's lowest grasp band."""
 
 
 @dataclass(frozen=True)

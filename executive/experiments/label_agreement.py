@@ -18,8 +18,7 @@ from ..skills import control, pick
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate
-from ..skills.grasping.sampler import DepthFrame, HeightOffsetSampler, fill_holes
-from ..training.grasp_dataset import sample_region
+from ..skills.grasping.sampler import DepthFrame, HeightOffsetSampler, fill_holes, sampling_region
 from ..world.camera import XTION
 from ..world.grasp_truth import REASONS, judge, robust_quality
 from ..world.heap import Heap, camera_pose, heap_objects
@@ -83,7 +82,7 @@ def heap_agreement(task: AgreementTask) -> list[dict]:
         T = camera_pose(rng, (10.0, 15.0), (0.75, 1.25))
         depth, on_object = heap.view(T, reality, rng)
         frame = DepthFrame(fill_holes(depth), XTION, T)
-        grasps = HeightOffsetSampler().sample(frame, task.grasps, rng, sample_region(on_object))
+        grasps = HeightOffsetSampler().sample(frame, task.grasps, rng, sampling_region(on_object))
         if not grasps:
             return rows
         array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])

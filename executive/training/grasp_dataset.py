@@ -16,18 +16,21 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ..experiments.pool import map_tasks
 from ..skills.grasping.gqcnn import crops
-from ..skills.grasping.sampler import DepthFrame, fill_holes, image_grasps, sampler_for
+from ..skills.grasping.sampler import (
+    DepthFrame,
+    fill_holes,
+    image_grasps,
+    sampler_for,
+    sampling_region,
+)
 from ..world.camera import XTION
 from ..world.grasp_truth import robust_quality
 from ..world.heap import Heap, camera_pose, heap_objects
 from ..world.reality import load_reality, reality_path
-
-REGION_GROW_PX = 6
 
 
 @dataclass(frozen=True)
@@ -50,14 +53,6 @@ DATA_CONFIGS = {
 }
 """Dex-Net MM: tilted cameras, labels robust to 2.5 mm; Dex-Net 4.0: a vertical camera, the
 exact grasp labelled."""
-
-
-def sample_region(on_object: np.ndarray) -> np.ndarray:
-    """Return where grasps are sampled: the objects' pixels grown by a few pixels, as a planner
-    samples inside a detection's mask (edges lie on the floor side of an object's rim too)."""
-    grown = cv2.dilate(on_object.astype(np.uint8), np.ones((2 * REGION_GROW_PX + 1,) * 2,
-                                                           np.uint8))
-    return grown.astype(bool)
 
 
 @dataclass(frozen=True)
@@ -86,7 +81,7 @@ def scene_grasps(task: SceneTask) -> dict:
             T = camera_pose(rng, cfg.elevation_deg, cfg.distance_m)
             depth, on_object = heap.view(T, reality, rng)
             frame = DepthFrame(fill_holes(depth), XTION, T)
-            grasps = sampler.sample(frame, cfg.grasps_per_view, rng, sample_region(on_object))
+            grasps = sampler.sample(frame, cfg.grasps_per_view, rng, sampling_region(on_object))
             if not grasps:
                 continue
             array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])

@@ -109,13 +109,18 @@ def deproject(depth_m: np.ndarray, k: Intrinsics, pixels: np.ndarray | None = No
     """
     if pixels is None:
         v, u = np.mgrid[0 : k.height, 0 : k.width]
-        z = depth_m
+        pixels = np.stack([u.ravel(), v.ravel()], axis=-1)
+        z = depth_m.ravel()
     else:
-        u, v = pixels[:, 0], pixels[:, 1]
-        z = depth_m[np.round(v).astype(int), np.round(u).astype(int)]
-    x = (u - k.cx) * z / k.fx
-    y = (v - k.cy) * z / k.fy
-    return np.stack([x, y, z], axis=-1).reshape(-1, 3)
+        z = depth_m[np.round(pixels[:, 1]).astype(int), np.round(pixels[:, 0]).astype(int)]
+    return deproject_at(pixels, z, k)
+
+
+def deproject_at(pixels: np.ndarray, z: np.ndarray, k: Intrinsics) -> np.ndarray:
+    """Return optical-frame 3D points (N, 3) of ``pixels`` (N, 2 as u, v) at depths ``z`` (N,)."""
+    x = (pixels[:, 0] - k.cx) * z / k.fx
+    y = (pixels[:, 1] - k.cy) * z / k.fy
+    return np.stack([x, y, z], axis=-1)
 
 
 def project(points_camera: np.ndarray, k: Intrinsics) -> np.ndarray:

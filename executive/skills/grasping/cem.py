@@ -3,9 +3,8 @@
 Seeds come from the antipodal sampler; each iteration keeps the top fraction (the elites) and
 draws new grasps from a Gaussian mixture over them, one component per elite with a shared
 diagonal covariance (the elites' spread, shrunk and kept local), in the sampler's own parameter
-space. Every
-set of grasps is cropped and scored in one batch. The answer is the best grasp scored in any
-iteration, with the runners-up that are not near-duplicates of a better one.
+space. Every set of grasps is cropped and scored in one batch. The answer is the best grasp
+scored in any iteration, with the runners-up that are not near-duplicates of a better one.
 """
 
 from __future__ import annotations
@@ -89,8 +88,7 @@ class CrossEntropyPolicy:
         scale = self._scale(frame, space)
         min_spread, max_spread = MIN_SPREAD * scale, MAX_SPREAD * scale
         for _ in range(s.iterations):
-            elite_count = max(2, int(np.ceil(s.elite_fraction * len(grasps))))
-            elite = np.argsort(-quality)[:elite_count]
+            elite = self._elite(quality)
             history.append(float(quality[elite].mean()))
             vectors = encode(frame, [grasps[i] for i in elite], space)
             spread = np.clip(vectors.std(axis=0) * s.shrink, min_spread, max_spread)
@@ -99,9 +97,13 @@ class CrossEntropyPolicy:
             quality = self.score(frame, grasps, region)
             seen_grasps += grasps
             seen_quality.append(quality)
-        top = np.argsort(-quality)[: max(2, int(np.ceil(s.elite_fraction * len(grasps))))]
-        history.append(float(quality[top].mean()))
+        history.append(float(quality[self._elite(quality)].mean()))
         return self._ranked(seen_grasps, np.concatenate(seen_quality), history)
+
+    def _elite(self, quality: np.ndarray) -> np.ndarray:
+        """Return the indices of the top ``elite_fraction`` of grasps (at least two)."""
+        count = max(2, int(np.ceil(self.settings.elite_fraction * len(quality))))
+        return np.argsort(-quality)[:count]
 
     @staticmethod
     def _scale(frame: DepthFrame, space: str) -> np.ndarray:

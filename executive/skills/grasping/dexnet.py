@@ -16,7 +16,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ...world.hsr_model import MAX_THROW_M
@@ -26,11 +25,9 @@ from ..perception import Detection
 from .cem import CemSettings, CrossEntropyPolicy
 from .gqcnn import TrainedGQCNN, model_path
 from .planner import GraspCandidate, NoGrasp, filter_excluded, opening_for
-from .sampler import DepthFrame, fill_holes, sampler_for
+from .sampler import DepthFrame, fill_holes, sampler_for, sampling_region
 
 DEXNET_POLICIES = ("dexnet_mm", "dexnet4")
-REGION_GROW_PX = 6
-"""A detection's mask grown this much: an object's rim edges lie just outside it."""
 JAW_HALF_WIDTH_M = 0.0125
 """Half a finger's width: object points this close to the jaw axis are between the pads."""
 MIN_OPENING_M = 0.06
@@ -49,12 +46,6 @@ def opening_about(grasp: GraspPose, points: np.ndarray) -> float:
     if not between.any():
         return MAX_THROW_M
     return max(opening_for(2.0 * float(np.abs(offset[between] @ axis).max())), MIN_OPENING_M)
-
-
-def detection_region(mask: np.ndarray) -> np.ndarray:
-    """Return where a planner samples for a detection: its mask grown by REGION_GROW_PX."""
-    size = 2 * REGION_GROW_PX + 1
-    return cv2.dilate(mask.astype(np.uint8), np.ones((size, size), np.uint8)).astype(bool)
 
 
 class DexNetPlanner:
@@ -90,5 +81,5 @@ class DexNetPlanner:
         """Return the grasps on a detected object, best first. Raises NoGrasp when there is
         none."""
         frame = DepthFrame(fill_holes(obs.depth_m), obs.intrinsics, obs.T_world_camera)
-        return self.plan_frame(frame, detection_region(detection.mask), exclude,
+        return self.plan_frame(frame, sampling_region(detection.mask), exclude,
                                detection.points)

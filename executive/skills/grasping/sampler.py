@@ -16,13 +16,14 @@ view of it (pixel, axis angle in the image, depth) that the GQ-CNN scores.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from ...geometry import apply
-from ...world.camera import Intrinsics, deproject, project
+from ...world.camera import Intrinsics, deproject_at, project
 from ...world.hsr_model import MAX_THROW_M
 from ..control import GraspPose
 from .planner import MIN_TCP_HEIGHT_M
@@ -31,6 +32,8 @@ FRICTION_COEFFICIENT = 0.5
 """The friction cone the sampler assumes (half-angle atan 0.5 = 26.6 deg)."""
 MIN_PAIR_WIDTH_M = 0.004
 MAX_PAIR_WIDTH_M = MAX_THROW_M - 0.02
+REGION_GROW_PX = 6
+"""A mask is grown this much before sampling in it: an object's rim edges lie just outside."""
 MAX_EDGE_PIXELS = 1000
 """Edge pixels drawn per image before pairing (pairing is quadratic in them)."""
 AXIS_PROBE_M = 0.02
@@ -48,15 +51,9 @@ class DepthFrame:
     intrinsics: Intrinsics
     T_world_camera: np.ndarray
 
-    def world_points(self, pixels: np.ndarray, depth_m: np.ndarray | None = None) -> np.ndarray:
-        """Return the world points (N, 3) of ``pixels`` (N, 2 as u, v), at the frame's depth or
-        at ``depth_m`` (N,)."""
-        k = self.intrinsics
-        z = self.depth_m[pixels[:, 1].astype(int), pixels[:, 0].astype(int)] \
-            if depth_m is None else depth_m
-        camera = np.stack([(pixels[:, 0] - k.cx) * z / k.fx, (pixels[:, 1] - k.cy) * z / k.fy,
-                           z], axis=-1)
-        return apply(self.T_world_camera, camera)
+    def world_points(self, pixels: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
+        """Return the world points (N, 3) of ``pixels`` (N, 2 as u, v) at depths ``depth_m``."""
+        return apply(self.T_world_camera, deproject_at(pixels, depth_m, self.intrinsics))
 
     def camera_points(self, world: np.ndarray) -> np.ndarray:
         """Return world points (N, 3) in the optical frame."""
@@ -76,6 +73,13 @@ def fill_holes(depth_m: np.ndarray) -> np.ndarray:
     scaled = np.where(holes, 0.0, depth / far * 65535.0).astype(np.uint16)
     filled = cv2.inpaint(scaled, holes.astype(np.uint8), 3, cv2.INPAINT_NS).astype(np.float32)
     return np.where(holes, filled / 65535.0 * far, depth)
+
+
+def sampling_region(mask: np.ndarray) -> np.ndarray:
+    """Return where to sample for an object mask (a detection's, or a segmentation's): the
+    mask grown by REGION_GROW_PX."""
+    size = 2 * REGION_GROW_PX + 1
+    return cv2.dilate(mask.astype(np.uint8), np.ones((size, size), np.uint8)).astype(bool)
 
 
 @dataclass(frozen=True)
@@ -145,7 +149,7 @@ def antipodal_pairs(frame: DepthFrame, edges: Edges, rng: np.random.Generator,
     return pick[first], pick[second]
 
 
-class AntipodalSampler:
+class AntipodalSampler(ABC):
     """Antipodal pairs from depth edges, lowered from the reference pose by the subclass.
 
     ``space`` is where the policy refits its grasps: the world frame for Dex-Net MM, the image
@@ -172,10 +176,10 @@ class AntipodalSampler:
         order = rng.permutation(len(first))[:count]
         return [self.lower(frame, edges, int(first[i]), int(second[i]), rng) for i in order]
 
+    @abstractmethod
     def lower(self, frame: DepthFrame, edges: Edges, i: int, j: int,
               rng: np.random.Generator) -> GraspPose:
         """Return the grasp for the pair (i, j), lowered from its reference pose."""
-        raise NotImplementedError
 
     @staticmethod
     def _axis(frame: DepthFrame, edges: Edges, i: int, j: int) -> tuple[np.ndarray, float]:
@@ -251,12 +255,6 @@ def image_grasps(frame: DepthFrame, grasps: list[GraspPose]) -> np.ndarray:
     d_uv = uv[n:] - uv[:n]
     angle = np.arctan2(d_uv[:, 1], d_uv[:, 0])
     return np.column_stack([uv[:n], angle, cam[:n, 2]])
-
-
-def frame_points(frame: DepthFrame) -> np.ndarray:
-    """Return the world point of every pixel, (H, W, 3)."""
-    k = frame.intrinsics
-    return apply(frame.T_world_camera, deproject(frame.depth_m, k)).reshape(k.height, k.width, 3)
 
 
 ANGLE_SCALE_M = 0.02
