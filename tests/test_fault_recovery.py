@@ -50,7 +50,10 @@ def test_a_fault_is_detected_recovered_and_the_object_still_placed(one_object, f
 
 def test_a_drop_in_transport_is_detected_and_the_object_accounted_for(one_object):
     report = _run(one_object, "transport.drop@1")
-    assert report["recoveries"].get("transport.drop -> re_perceive", 0) == 1
+    # The injected drop, and any real one from wherever the object fell, look again.
+    assert report["recoveries"].get("transport.drop -> re_perceive", 0) >= 1
+    assert report["failures_by_kind"]["transport.drop"] == report["recoveries"][
+        "transport.drop -> re_perceive"]
     (obj,) = report["objects"]
     assert obj["fate"] in ("placed", "failed") and obj["attempts"] >= 1
 

@@ -9,7 +9,7 @@ from executive.cli import main
 from executive.skills.classify import ModelFileError
 from executive.skills.grasping.cem import CrossEntropyPolicy
 from executive.skills.grasping.dexnet import DexNetPlanner
-from executive.skills.grasping.gqcnn import GQCNN, TrainedGQCNN, model_path
+from executive.skills.grasping.gqcnn import CROP_PX, GQCNN, TrainedGQCNN, model_path
 from executive.skills.grasping.sampler import DepthFrame, HeightOffsetSampler
 from executive.world.camera import XTION
 from executive.world.heap import Heap, heap_objects, look_at
@@ -55,7 +55,7 @@ def test_saved_network_loads_back_with_the_same_scores(tmp_path):
     path = tmp_path / "m.pt"
     TrainedGQCNN(network, {"policy": "test"}).save(path)
     loaded = TrainedGQCNN.load(path)
-    crops = np.random.default_rng(0).normal(0, 0.01, (4, 32, 32)).astype(np.float32)
+    crops = np.random.default_rng(0).normal(0, 0.01, (4, CROP_PX, CROP_PX)).astype(np.float32)
     depth = np.full(4, 0.9)
     assert np.allclose(network.quality(crops, depth), loaded.network.quality(crops, depth))
     assert loaded.info == {"policy": "test"}

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from executive.cli import main
+from executive.skills.grasping.gqcnn import CROP_PX
 from executive.training.grasp_dataset import generate, load
 
 
@@ -14,7 +15,7 @@ def test_dataset_rows_are_crops_depths_and_robust_labels(tmp_path):
     data = load(tmp_path)
     n = len(data["label"])
     assert n == summary["grasps"] > 0
-    assert data["crops"].shape == (n, 32, 32)
+    assert data["crops"].shape == (n, CROP_PX, CROP_PX)
     assert data["depth"].shape == (n,) and np.all((data["depth"] > 0.5) & (data["depth"] < 1.5))
     # Robust labels: success rates over 10 perturbations, so tenths in [0, 1].
     assert np.allclose(data["label"] * 10, np.round(data["label"] * 10), atol=1e-4)

@@ -11,6 +11,7 @@ from executive.skills.grasping.sampler import (
     Edges,
     HeightOffsetSampler,
     image_grasps,
+    outline_edges,
 )
 from executive.world.camera import XTION, project
 from executive.world.grasp_truth import REASONS, judge
@@ -20,6 +21,8 @@ from executive.world.shapes import box, make_spec
 
 LONG_BOX = make_spec("test_long_box", "long box", (box(0.05, 0.02, 0.03),), 0.1, 0.6,
                      (0.8, 0.2, 0.2), cls="box")
+SHEET = make_spec("test_sheet", "sheet", (box(0.05, 0.035, 0.0015),), 0.05, 0.4,
+                  (0.2, 0.6, 0.6), cls="scrap")
 SMALL_BOX = make_spec("test_small_box", "small box", (box(0.02, 0.02, 0.02),), 0.05, 0.6,
                       (0.2, 0.8, 0.2), cls="box")
 
@@ -152,3 +155,34 @@ def test_jaws_open_as_far_as_the_object_needs_about_the_grasp():
     shifted = opening_about(GraspPose(0.01, 0.0, 0.02, 0.0), points)
     assert shifted == pytest.approx(2 * 0.04 + 0.03)  # the far end is 40 mm from the grasp
     assert opening_about(GraspPose(0.0, 0.0, 0.02, 0.0), points[:1]) >= MIN_OPENING_M
+
+
+def test_a_sheet_too_flat_for_depth_edges_gets_its_pairs_from_its_outline():
+    with Heap([SHEET], np.random.default_rng(0), settle_s=0.2, placements=[(0, 0, 0)]) as heap:
+        T = tilted_camera(12.0)
+        depth, on_object = heap.view(T, NOMINAL, np.random.default_rng(0))
+    frame = DepthFrame(depth, XTION, T)
+    sampler = HeightOffsetSampler()
+    assert sampler.sample(frame, 50, np.random.default_rng(0)) == []
+    edges = outline_edges(frame, on_object)
+    centre = edges.pixels.mean(axis=0)
+    assert np.all(np.einsum("ij,ij->i", edges.pixels - centre, edges.normals) > 0)  # outwards
+    grasps = sampler.sample(frame, 50, np.random.default_rng(0), outline=on_object)
+    assert len(grasps) >= 20
+    # Across the 70 mm side or the 100 mm one, never corner to corner.
+    angle = np.abs((np.array([g.theta for g in grasps]) + np.pi / 2) % np.pi - np.pi / 2)
+    assert np.all((angle < np.deg2rad(30)) | (angle > np.deg2rad(60)))
+
+
+def test_a_grasp_planned_low_is_judged_with_its_tips_on_the_floor():
+    # An 8 mm rod: a grasp point 14 mm up leaves the open tips 9 mm up, above the rod's
+    # top; the robot takes any grasp planned below 20 mm from the floor.
+    rod = make_spec("test_rod", "rod", (box(0.08, 0.004, 0.004),), 0.03, 0.4, (0.2, 0.6, 0.6),
+                    cls="scrap")
+    with Heap([rod], np.random.default_rng(0), settle_s=0.2, placements=[(0, 0, 0)]) as heap:
+        com, mass = truth(heap)
+        across = np.array([[0.0, 0.0, 0.014, np.pi / 2]])
+        as_planned = judge(heap.client, across, com, mass, opening=0.06)
+        from_floor = judge(heap.client, across, com, mass, opening=0.06, floor_grasp_tcp_m=0.02)
+    assert REASONS[as_planned.reason[0]] == "miss"
+    assert REASONS[from_floor.reason[0]] == "ok"

@@ -8,7 +8,7 @@ from executive.skills.grasping import PcaPlanner, filter_excluded
 from executive.skills.grasping.planner import NoGrasp
 from executive.skills.perception import fit_floor, segment
 from executive.skills.pick import survey_posture
-from executive.world.interface import RobotInterface
+from executive.world.interface import Observation, RobotInterface
 from executive.world.layout import workspace_bounds
 from executive.world.objects import by_id
 from executive.world.reality import load_reality, reality_path
@@ -46,6 +46,23 @@ def test_an_empty_floor_has_no_objects():
         found = segment(robot.capture(), workspace_bounds(), robot.base_pose()[:2],
                         np.random.default_rng(0))
     assert found == []
+
+
+def test_a_sheet_too_thin_for_depth_is_found_by_its_colour():
+    with World(seed=3, reality=load_reality(reality_path("hsr"))) as world:
+        world.add_object(by_id("l3_thin_sheet"), 0.7, 0.05, 0.4)
+        world.settle(0.5)
+        robot = RobotInterface(world)
+        robot.move_joints(survey_posture())
+        obs = robot.capture()
+        (sheet,) = segment(obs, workspace_bounds(), robot.base_pose()[:2],
+                           np.random.default_rng(0))
+    assert np.hypot(*(sheet.centroid[:2] - (0.7, 0.05))) < 0.01
+    assert sheet.height_m < 0.006
+    grey = np.full_like(obs.rgb, 150)
+    assert segment(Observation(grey, obs.depth_m, obs.intrinsics, obs.T_world_camera,
+                               obs.time_s), workspace_bounds(), robot.base_pose()[:2],
+                   np.random.default_rng(0)) == []
 
 
 def test_the_floor_fit_recovers_a_tilted_plane_among_outliers():

@@ -96,7 +96,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     region = None if recorded.region is None else sampling_region(recorded.region)
     try:
-        candidates = planner.plan_frame(recorded.frame, region)[: args.top]
+        candidates = planner.plan_frame(recorded.frame, region,
+                                        outline=recorded.region)[: args.top]
     except NoGrasp as err:
         print(f"no grasp: {err}", file=sys.stderr)
         return 1

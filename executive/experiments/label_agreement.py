@@ -86,8 +86,9 @@ def heap_agreement(task: AgreementTask) -> list[dict]:
         if not grasps:
             return rows
         array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
-        verdict = judge(heap.client, array, com, mass)
-        robust = robust_quality(heap.client, array, com, mass, rng, 0.0025)
+        verdict = judge(heap.client, array, com, mass, floor_grasp_tcp_m=pick.FLOOR_GRASP_TCP_M)
+        robust = robust_quality(heap.client, array, com, mass, rng, 0.0025,
+                                floor_grasp_tcp_m=pick.FLOOR_GRASP_TCP_M)
         for n, g in enumerate(grasps):
             rows.append({"seed": task.seed, "grasp": [g.x, g.y, g.z, g.theta],
                          "ray_cast": REASONS[int(verdict.reason[n])],

@@ -2,8 +2,9 @@
 
 The floor is found by fitting a plane to the depth points (RANSAC), so a small camera
 calibration error does not lift the floor into "objects"; what stands more than a few millimetres
-above it, inside the workspace and outside the robot's own footprint, is split into connected
-regions, one per object (the objects are singulated).
+above it, or differs from the floor's own colour, inside the workspace and outside the robot's
+own footprint, is split into connected regions, one per object (the objects are singulated).
+Colour finds what depth noise hides: a 3 mm sheet stands less than two noise sigmas proud.
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ from ..world.interface import Observation
 
 MIN_HEIGHT_M = 0.005
 MIN_AREA_PX = 25
+MIN_COLOUR_CONTRAST = 0.08
+"""Chromaticity distance from the floor's median colour that marks an object pixel: bare floor
+and mats stay under 0.055 in the `hsr` and `workshop` realities, the teal sheet is at 0.29."""
+MIN_BRIGHTNESS = 60
+"""Pixels darker than this (sum of 8-bit channels) have too noisy a chromaticity to judge."""
 ROBOT_CLEARANCE_M = 0.32
 """Points this close to the base centre belong to the robot itself."""
 
@@ -107,8 +113,14 @@ def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float,
               & (points[..., 1] < y1)
               & (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
                  > ROBOT_CLEARANCE_M))
-    mask = (valid & inside & (height > MIN_HEIGHT_M) & (height < 0.4)).astype(np.uint8)
-    mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    near_floor = valid & inside & (np.abs(height) < MIN_HEIGHT_M)
+    coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
+    raised = (valid & inside & (height > MIN_HEIGHT_M) & (height < 0.4)).astype(np.uint8)
+    # Depth noise leaves specks that an opening removes; colour does not, and opening it would
+    # cut an object's thin parts (a ring's sides) away.
+    raised = cv2.morphologyEx(raised, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    flat = valid & inside & coloured & (height > -MIN_HEIGHT_M) & (height < 0.4)
+    mask = (raised.astype(bool) | flat).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     detections = []
     for index in range(1, count):
@@ -121,6 +133,20 @@ def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float,
         top = float(np.percentile(height[region], 95))
         detections.append(Detection(region, pts, pts.mean(axis=0), top, (u, v, u + w, v + h)))
     return detections
+
+
+def colour_contrast(rgb: np.ndarray, floor: np.ndarray) -> np.ndarray:
+    """Return each pixel's chromaticity distance from the median chromaticity of the pixels
+    in ``floor`` (a boolean mask); 0 for pixels too dark to judge. Chromaticity (each channel
+    over their sum) ignores brightness, so shading and a dimmer light do not count."""
+    total = rgb.astype(np.float32).sum(axis=2, keepdims=True)
+    chroma = rgb / np.maximum(total, 1.0)
+    if not floor.any():
+        return np.zeros(rgb.shape[:2])
+    reference = np.median(chroma[floor], axis=0)
+    contrast = np.linalg.norm(chroma - reference, axis=2)
+    contrast[total[..., 0] < MIN_BRIGHTNESS] = 0.0
+    return contrast
 
 
 def nearest(detections: list[Detection], xy: np.ndarray) -> Detection | None:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..world.hsr_model import MAX_THROW_M
+from ..world.hsr_model import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
 from ..world.interface import Observation, RobotInterface
 from ..world.layout import workspace_bounds
 from ..world.world import MotionTimeout
@@ -29,6 +29,21 @@ LOST_GRIP_M = 0.010
 STUCK_OPEN_M = 0.015
 """Jaws that stop closer than this to their opening met the object's top, not its sides
 (the opening is the perceived span plus 30 mm)."""
+FLOOR_GRASP_TCP_M = 0.013
+"""Grasps planned this low (tips within 8 mm of the floor, inside the arm lift's error) are
+taken from the floor: the tips go down until the wrist sensor feels the floor and stay on it as
+the jaws close, whatever the lift's error and however the tips move as the fingers close
+(Dex-Net MM Sect. V-B: height error is the main failure). Higher grasps descend as planned:
+gripping a taller object at its very bottom edge (a lidded box) can hook it on a finger."""
+TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
+FLOOR_PROBE_M = 0.015
+"""A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
+TOUCH_FORCE_N = 8.0
+"""A push on the hand that stops a guarded descent: well above the sensor's ~0.3 N of
+acceleration while the arm moves, well below what tips an object over."""
+FLOOR_BAND_M = 0.012
+"""Tips that touch down this far above the floor (by the encoders) are on the object:
+the lift's own error stays within about 7 mm."""
 LIFT_CHECK_M = 0.30
 HOLD_CHECK_S = 5.0
 RELOCATE_TOLERANCE_M = 0.06
@@ -143,6 +158,8 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
     above = {**control.CYLINDER_POSTURE, "wrist_roll": roll,
              "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
     robot.move_joints(above)
+    if pose.z < FLOOR_GRASP_TCP_M:
+        return _grasp_from_floor(robot, candidate, above)
     try:
         robot.move_joints({**above, "arm_lift": control.cylinder_lift(robot, pose.z)},
                           timeout_s=8.0)
@@ -152,10 +169,32 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
     return _close_on_object(robot, candidate)
 
 
-def _close_on_object(robot: RobotInterface, candidate: GraspCandidate) -> float:
-    """Close the jaws; return the width. Raises SkillFailure grasp.miss when they close on
-    nothing, grasp.collision when they cannot close at all (the hand sits on the object)."""
-    width = robot.command_gripper(0.0)
+def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
+                      above: dict[str, float]) -> float:
+    """Descend until the tips touch the floor, then close keeping them on it; return the
+    jaw width. Raises SkillFailure grasp.collision when the tips touch down on the object,
+    grasp.miss when the jaws close on nothing."""
+    floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
+    try:
+        robot.move_joints({**above, "arm_lift": floor_lift - FLOOR_PROBE_M}, timeout_s=8.0,
+                          stop_force_n=TOUCH_FORCE_N)
+    except MotionTimeout:
+        robot.move_joints(above)
+        raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
+    touched_at = robot.joints()["arm_lift"] - floor_lift
+    if touched_at > FLOOR_BAND_M:
+        robot.move_joints(above)
+        raise SkillFailure("grasp.collision", f"the tips touched down {touched_at * 1e3:.0f} mm "
+                           "above the floor: they are on the object")
+    return _close_on_object(robot, candidate, follow_surface=True)
+
+
+def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
+                     follow_surface: bool = False) -> float:
+    """Close the jaws (the tips kept on the floor with ``follow_surface``); return the width.
+    Raises SkillFailure grasp.miss when they close on nothing, grasp.collision when they
+    cannot close at all (the hand sits on the object)."""
+    width = robot.command_gripper(0.0, follow_surface=follow_surface)
     if width < EMPTY_JAWS_M:
         control.lift(robot, 0.1)
         raise SkillFailure("grasp.miss", f"gripper closed to {width * 1e3:.1f} mm: "

@@ -27,6 +27,7 @@ from ..skills.grasping.sampler import (
     sampler_for,
     sampling_region,
 )
+from ..skills.pick import FLOOR_GRASP_TCP_M
 from ..world.camera import XTION
 from ..world.grasp_truth import robust_quality
 from ..world.heap import Heap, camera_pose, heap_objects
@@ -86,7 +87,7 @@ def scene_grasps(task: SceneTask) -> dict:
                 continue
             array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
             labels = robust_quality(heap.client, array, com, mass, rng, cfg.perturb_m,
-                                    cfg.perturbations)
+                                    cfg.perturbations, floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
             image = image_grasps(frame, grasps)
             rows["crops"].append(crops(frame.depth_m, image).astype(np.float16))
             rows["depth"].append(image[:, 3].astype(np.float32))

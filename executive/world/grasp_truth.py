@@ -46,7 +46,7 @@ BATCH = 8192
 REASONS = ("ok", "collision", "miss", "two_objects", "off_pad", "friction", "torque")
 
 _ACROSS = (-0.9, 0.0, 0.9)
-_HEIGHTS_ABOVE_TIP_M = (0.004, 0.015, 0.035)
+_HEIGHTS_ABOVE_TIP_M = (0.002, 0.006, 0.015, 0.035)
 _CENTRE_RAYS = np.array([c == 0.0 for _ in _HEIGHTS_ABOVE_TIP_M for c in _ACROSS])
 """Which closing rays run along a pad's centre line."""
 
@@ -114,13 +114,24 @@ def _cast(client: int, starts: np.ndarray, ends: np.ndarray):
     return np.array(bodies), np.array(fractions), np.array(normals, dtype=float)
 
 
+def as_executed(grasps: np.ndarray, floor_grasp_tcp_m: float) -> np.ndarray:
+    """Return the grasps (N, 4) as the robot takes them: those planned with the grasp point
+    below ``floor_grasp_tcp_m`` have their tips put down on the floor (z = 0)."""
+    out = np.array(grasps, dtype=float).reshape(-1, 4)
+    out[out[:, 2] < floor_grasp_tcp_m, 2] = TIP_BELOW_TCP_M
+    return out
+
+
 def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
-          mass_of: dict[int, float], opening: float = MAX_THROW_M) -> Judgement:
+          mass_of: dict[int, float], opening: float = MAX_THROW_M,
+          floor_grasp_tcp_m: float = 0.0) -> Judgement:
     """Return the judgement of each grasp (N, 4 as x, y, z, theta) in the scene of ``client``.
 
     ``com_of`` and ``mass_of`` give the graspable bodies' centres of mass and masses; hits on any
-    other body (the floor) do not count as contacts.
+    other body (the floor) do not count as contacts. Grasps planned lower than
+    ``floor_grasp_tcp_m`` are judged with their tips on the floor, as they are executed.
     """
+    grasps = as_executed(grasps, floor_grasp_tcp_m)
     n = len(grasps)
     centre, axis, across = _frames(grasps)
     d_start, d_end = _descent_rays(centre, axis, across, opening)
@@ -177,15 +188,18 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
 
 def robust_quality(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
                    mass_of: dict[int, float], rng: np.random.Generator, perturb_m: float,
-                   samples: int = 10, opening: float = MAX_THROW_M) -> np.ndarray:
+                   samples: int = 10, opening: float = MAX_THROW_M,
+                   floor_grasp_tcp_m: float = 0.0) -> np.ndarray:
     """Return each grasp's success rate (N,) over ``samples`` perturbations of its position
-    (Gaussian, sigma ``perturb_m``); with ``perturb_m`` 0, the grasp itself, judged once."""
+    (Gaussian, sigma ``perturb_m``); with ``perturb_m`` 0, the grasp itself, judged once.
+    ``floor_grasp_tcp_m`` as for ``judge``."""
     grasps = np.asarray(grasps, dtype=float).reshape(-1, 4)
     if len(grasps) == 0:
         return np.zeros(0)
     if perturb_m <= 0:
-        return judge(client, grasps, com_of, mass_of, opening).success.astype(float)
+        return judge(client, grasps, com_of, mass_of, opening,
+                     floor_grasp_tcp_m).success.astype(float)
     repeated = np.repeat(grasps, samples, axis=0)
     repeated[:, :3] += rng.normal(0.0, perturb_m, (len(repeated), 3))
-    ok = judge(client, repeated, com_of, mass_of, opening).success
+    ok = judge(client, repeated, com_of, mass_of, opening, floor_grasp_tcp_m).success
     return ok.reshape(len(grasps), samples).mean(axis=1)

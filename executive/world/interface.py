@@ -95,13 +95,23 @@ class RobotInterface:
         """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout."""
         self._world.move_base(delta)
 
-    def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0) -> None:
-        """Drive arm, head and torso joints to ``targets``. Raises MotionTimeout."""
-        self._world.move_joints(targets, timeout_s)
+    def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0,
+                    stop_force_n: float | None = None) -> bool:
+        """Drive arm, head and torso joints to ``targets``; with ``stop_force_n``, stop as soon
+        as the wrist sensor feels a push on the hand above it (a guarded move). Returns True
+        when a contact stopped the motion. Raises MotionTimeout."""
+        return self._world.move_joints(targets, timeout_s, stop_force_n=stop_force_n)
 
-    def command_gripper(self, width_m: float) -> float:
-        """Open or close the jaws towards ``width_m``; return the measured width."""
-        return self._world.command_gripper(width_m)
+    def contact_force(self) -> float:
+        """Return the push on the hand in newtons, from the wrist force-torque sensor tared
+        at the start of the last guarded move."""
+        return self._world.contact_force()
+
+    def command_gripper(self, width_m: float, follow_surface: bool = False) -> float:
+        """Open or close the jaws towards ``width_m``; return the measured width. With
+        ``follow_surface`` the arm lift keeps the finger tips lightly on what they rest on
+        (force control on the wrist sensor) while the jaws move."""
+        return self._world.command_gripper(width_m, follow_surface=follow_surface)
 
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` of robot time pass."""

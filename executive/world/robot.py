@@ -42,6 +42,9 @@ POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
 """The jaw arc follows the fingers within a step or two; other joints use DEFAULT_GAIN."""
 DEFAULT_GAIN = 0.3
 
+WRIST_SENSOR_LINK = "hand_palm_link"
+"""The HSR's six-axis force-torque sensor sits between the wrist and the hand."""
+
 STOW = {
     "arm_lift": 0.0, "arm_flex": 0.0, "arm_roll": -1.57, "wrist_flex": -1.57, "wrist_roll": 0.0,
     "head_pan": 0.0, "head_tilt": 0.0, "torso_lift": 0.0, "finger_l": 0.01, "finger_r": 0.01,
@@ -63,6 +66,8 @@ class Robot:
             if info[2] != p.JOINT_FIXED:
                 self.joints[info[1].decode()] = index
         self.movable = tuple(self.joints)
+        p.enableJointForceTorqueSensor(self.body, self.links[WRIST_SENSOR_LINK], True,
+                                       physicsClientId=client)
         for link in ("finger_l_link", "finger_r_link"):
             p.changeDynamics(self.body, self.links[link], lateralFriction=FINGER_FRICTION,
                              spinningFriction=0.02, physicsClientId=client)
@@ -85,14 +90,16 @@ class Robot:
                                   physicsClientId=self.client)
         return {n: s[0] for n, s in zip(names, states, strict=True)}
 
-    def hold(self, targets: Mapping[str, float], force_scale: float = 1.0) -> None:
+    def hold(self, targets: Mapping[str, float], force_scale: float = 1.0,
+             velocity_scale: float = 1.0) -> None:
         """Drive the named joints towards ``targets`` with their velocity and force limits
-        (forces scaled by ``force_scale``)."""
+        (scaled by ``velocity_scale`` and ``force_scale``)."""
         for name, q in targets.items():
             lo, hi = JOINT_LIMITS[name]
             p.setJointMotorControl2(
                 self.body, self.joints[name], p.POSITION_CONTROL,
-                targetPosition=float(np.clip(q, lo, hi)), maxVelocity=MAX_VELOCITY[name],
+                targetPosition=float(np.clip(q, lo, hi)),
+                maxVelocity=velocity_scale * MAX_VELOCITY[name],
                 force=force_scale * MAX_FORCE.get(name, DEFAULT_FORCE),
                 positionGain=POSITION_GAIN.get(name, DEFAULT_GAIN), physicsClientId=self.client,
             )
@@ -137,6 +144,13 @@ class Robot:
         """Return the true distance between the jaws in metres."""
         q = self.positions(FINGER_JOINTS)
         return q["finger_l"] + q["finger_r"]
+
+    def wrist_force(self) -> float:
+        """Return the wrist sensor's force along the hand axis in newtons: the hand's weight
+        alone reads about -6 N, and a push up on the finger tips adds to it."""
+        wrench = p.getJointState(self.body, self.links[WRIST_SENSOR_LINK],
+                                 physicsClientId=self.client)[2]
+        return float(wrench[2])
 
     def solve_ik(self, link: str, position: Sequence[float], quaternion: Sequence[float],
                  rest: Mapping[str, float], weights: Mapping[str, float],

@@ -30,6 +30,17 @@ ARC_UPDATE_STEPS = 4
 """The jaw arc's targets follow the fingers at 60 Hz."""
 OPEN_FORCE_SCALE = 5.0
 SQUEEZE_M = 0.015
+SURFACE_STIFFNESS_N_PER_M = 500.0
+SURFACE_PRESS_M = 0.02
+"""A surface-following close presses the tips down through a soft spring, 10 N at the start:
+it loses under 3 N as the tips' arc lowers the hand by up to 5 mm, and the floor's friction on
+the tips stays well under the fingers' 30 N."""
+SURFACE_DAMPING = 100.0
+"""N s/m: about critical for the ~6 kg the lift carries."""
+SURFACE_CLOSING_SCALE = 0.3
+"""A surface-following close runs the fingers at 30 mm/s, not 100, and squeezes as slowly: a
+light object that the first pad meets then slides along the floor to the other instead of
+tipping over (a 2 cm cube, jaws square to it: held 10 of 10 slow closes, 2 of 10 fast)."""
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
 
@@ -98,6 +109,7 @@ class World:
         self.deadline_s: float | None = None
         self.faults = WorldFaults()
         self._slippery: dict[int, float] = {}
+        self._wrist_tare = 0.0
 
     def close(self) -> None:
         """Disconnect the pybullet client."""
@@ -273,11 +285,14 @@ class World:
         self.tracker.reset(pose)
 
     def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0,
-                    tolerance: float = 2e-3) -> None:
+                    tolerance: float = 2e-3, stop_force_n: float | None = None) -> bool:
         """Drive arm, head and torso joints to commanded ``targets`` and wait until they arrive.
 
         The reality decides where the joints really settle; the encoders report the command.
-        Raises MotionTimeout when they have not arrived after ``timeout_s``.
+        With ``stop_force_n`` the motion is guarded: it stops where it is as soon as the wrist
+        sensor feels a push on the hand of more than that many newtons (tared at the start).
+        Returns True when a contact stopped the motion. Raises MotionTimeout when the joints
+        have not arrived after ``timeout_s``.
         """
         self._latency()
         commanded = dict(targets)
@@ -290,7 +305,16 @@ class World:
                    for j, q in self.reality.joint_targets(commanded, self._motion_rng).items()}
         for joint, q in commanded.items():
             self._joint_offsets[joint] = reached[joint] - q
-        self._follow(reached, timeout_s, tolerance)
+        if stop_force_n is None:
+            return self._follow(reached, timeout_s, tolerance)
+        self._wrist_tare = self.robot.wrist_force()
+        return self._follow(reached, timeout_s, tolerance,
+                            lambda: self.contact_force() > stop_force_n)
+
+    def contact_force(self) -> float:
+        """Return the push on the hand the wrist sensor feels, relative to its last tare
+        (taken at the start of a guarded motion)."""
+        return self.robot.wrist_force() - self._wrist_tare
 
     def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
         """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
@@ -312,9 +336,15 @@ class World:
         self.tracker.predict(delta)
         self._follow(targets, timeout_s, 1e-4)
 
-    def command_gripper(self, width_m: float, timeout_s: float = 3.0) -> float:
+    def command_gripper(self, width_m: float, timeout_s: float = 3.0,
+                        follow_surface: bool = False) -> float:
         """Drive the jaws towards ``width_m`` (force-limited) until they stop; return the
-        measured width. Closing on an object stops the jaws early: that is not an error."""
+        measured width. Closing on an object stops the jaws early: that is not an error.
+
+        ``follow_surface`` closes slowly with the finger tips kept on the surface they rest on:
+        the arm lift is compliant meanwhile (``_comply_lift``), however the tips rise or fall
+        as the jaws close.
+        """
         self._latency()
         half = float(np.clip(width_m / 2, 0.0, 0.0675))
         closing_to_grasp = width_m < 0.005
@@ -322,25 +352,65 @@ class World:
             # The hand rises unseen: the lift encoder keeps reading the old command.
             self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + MISS_RAISE_M})
             self._joint_offsets["arm_lift"] += MISS_RAISE_M
+            follow_surface = False  # the fault is a hand that closes high, so keep it there
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
         self.robot.anchor_grip(closing_to_grasp)
         opening = 2 * half > self.robot.gripper_width()
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
-                        force_scale=OPEN_FORCE_SCALE if opening else 1.0)
+                        force_scale=OPEN_FORCE_SCALE if opening else 1.0,
+                        velocity_scale=SURFACE_CLOSING_SCALE if follow_surface else 1.0)
         last, still = self.robot.gripper_width(), 0
-        for _ in range(round(timeout_s / TIME_STEP_S)):
-            self.step()
-            width = self.robot.gripper_width()
-            still = still + 1 if abs(width - last) < 2e-6 else 0
-            last = width
-            if abs(width - 2 * half) < 1e-3 or still > 24:
-                break
+        release = self._comply_lift() if follow_surface else None
+        try:
+            for _ in range(round(timeout_s / TIME_STEP_S)):
+                self.step()
+                width = self.robot.gripper_width()
+                still = still + 1 if abs(width - last) < 2e-6 else 0
+                last = width
+                if abs(width - 2 * half) < 1e-3 or still > 24:
+                    break
+        finally:
+            if release is not None:
+                release()
         if closing_to_grasp:
-            self._squeeze()
+            self._squeeze(SURFACE_CLOSING_SCALE if follow_surface else 1.0)
         return self.measured_gripper_width()
 
-    def _squeeze(self) -> None:
+    def _comply_lift(self) -> Callable[[], None]:
+        """Put the arm lift under impedance control (HSR's compliant mode): a soft spring
+        pressing the hand down by about SURFACE_STIFFNESS_N_PER_M x SURFACE_PRESS_M on top of
+        gravity compensation, so the tips stay on what they rest on however they move along
+        the jaws' arc. Returns the function that puts the lift back under position control,
+        holding where it then is."""
+        lift = self.robot.joints["arm_lift"]
+        names = self.robot.movable
+        target = self.robot.position("arm_lift") - SURFACE_PRESS_M
+        p.setJointMotorControl2(self.robot.body, lift, p.VELOCITY_CONTROL, force=0.0,
+                                physicsClientId=self.client)
+
+        def push(_: World) -> None:
+            states = p.getJointStates(self.robot.body, [self.robot.joints[n] for n in names],
+                                      physicsClientId=self.client)
+            q = [s[0] for s in states]
+            gravity = p.calculateInverseDynamics(self.robot.body, q, [0.0] * len(q),
+                                                 [0.0] * len(q), physicsClientId=self.client)
+            z, v = states[names.index("arm_lift")][:2]
+            force = (gravity[names.index("arm_lift")]
+                     + SURFACE_STIFFNESS_N_PER_M * (target - z) - SURFACE_DAMPING * v)
+            p.setJointMotorControl2(self.robot.body, lift, p.TORQUE_CONTROL, force=force,
+                                    physicsClientId=self.client)
+
+        push(self)
+        remove = self.add_step_hook(push)
+
+        def release() -> None:
+            remove()
+            self.robot.hold({"arm_lift": self.robot.position("arm_lift")})
+
+        return release
+
+    def _squeeze(self, velocity_scale: float = 1.0) -> None:
         """Hold the jaws at their symmetric contact width, a little inside it.
 
         Two equal force-limited fingers both driven to zero let a squeezed object drift to one
@@ -349,11 +419,13 @@ class World:
         """
         q = self.robot.positions(FINGER_JOINTS)
         half = max(0.5 * (q["finger_l"] + q["finger_r"]) - SQUEEZE_M, 0.0)
-        self.robot.hold({"finger_l": half, "finger_r": half})
+        self.robot.hold({"finger_l": half, "finger_r": half}, velocity_scale=velocity_scale)
 
-    def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float) -> None:
+    def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float,
+                stop: Callable[[], bool] | None = None) -> bool:
         """Drive joints along a minimum-jerk trajectory to ``targets``, then wait until they
-        are within ``tolerance``. Raises MotionTimeout after ``timeout_s``."""
+        are within ``tolerance``. With ``stop``, halt where they are once it returns True.
+        Returns True when ``stop`` halted them. Raises MotionTimeout after ``timeout_s``."""
         names = [n for n in targets if n not in FINGER_JOINTS]
         start = self.robot.positions(names)
         q0 = np.array([start[n] for n in names])
@@ -368,16 +440,22 @@ class World:
             via = q0 + (goal - q0) * minimum_jerk(k / steps)
             self.robot.track(dict(zip(names, via, strict=True)))
             self.step(2)
+            if stop is not None and stop():
+                self.robot.hold(self.robot.positions(names))
+                return True
         self.robot.hold(dict(zip(names, goal, strict=True)))
-        self._wait_for(names, goal, timeout_s - steps * TIME_STEP_S, tolerance)
+        return self._wait_for(names, goal, timeout_s - steps * TIME_STEP_S, tolerance, stop)
 
     def _wait_for(self, names: list[str], goal: np.ndarray, timeout_s: float,
-                  tolerance: float) -> None:
+                  tolerance: float, stop: Callable[[], bool] | None = None) -> bool:
         for _ in range(max(1, round(timeout_s / TIME_STEP_S))):
             self.step()
+            if stop is not None and stop():
+                self.robot.hold(self.robot.positions(names))
+                return True
             q = self.robot.positions(names)
             if np.max(np.abs(np.array([q[n] for n in names]) - goal)) < tolerance:
-                return
+                return False
         raise MotionTimeout(f"joints {names} did not reach their targets in {timeout_s:.0f} s")
 
     def _latency(self) -> None:

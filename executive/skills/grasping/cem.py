@@ -74,11 +74,11 @@ class CrossEntropyPolicy:
         return quality
 
     def plan(self, frame: DepthFrame, rng: np.random.Generator,
-             region: np.ndarray | None = None) -> CemResult:
+             region: np.ndarray | None = None, outline: np.ndarray | None = None) -> CemResult:
         """Return the grasps found, best first. An empty result means the sampler found no
-        antipodal pair in ``region``."""
+        antipodal pair in ``region`` (nor on ``outline``, an object mask, when given)."""
         s = self.settings
-        grasps = self.sampler.sample(frame, s.seeds, rng, region)
+        grasps = self.sampler.sample(frame, s.seeds, rng, region, outline)
         if not grasps:
             return CemResult([], np.zeros(0))
         space = self.sampler.space
@@ -93,7 +93,9 @@ class CrossEntropyPolicy:
             vectors = encode(frame, [grasps[i] for i in elite], space)
             spread = np.clip(vectors.std(axis=0) * s.shrink, min_spread, max_spread)
             parents = vectors[rng.integers(len(vectors), size=s.samples)]
-            grasps = decode(frame, parents + rng.normal(0.0, 1.0, parents.shape) * spread, space)
+            grasps = self.sampler.constrain(
+                frame, decode(frame, parents + rng.normal(0.0, 1.0, parents.shape) * spread,
+                              space))
             quality = self.score(frame, grasps, region)
             seen_grasps += grasps
             seen_quality.append(quality)

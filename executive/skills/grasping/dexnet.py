@@ -64,13 +64,15 @@ class DexNetPlanner:
 
     def plan_frame(self, frame: DepthFrame, region: np.ndarray | None = None,
                    exclude: Sequence[GraspPose] = (),
-                   object_points: np.ndarray | None = None) -> list[GraspCandidate]:
+                   object_points: np.ndarray | None = None,
+                   outline: np.ndarray | None = None) -> list[GraspCandidate]:
         """Return the grasps on a depth frame (inside ``region`` if given), best first, each
         opening as far as ``object_points`` (world, N x 3) need, or fully without them.
+        ``outline``, an object's mask, gives edges where the depth has none (a flat object).
         Raises NoGrasp when there is no antipodal pair, or all repeat excluded grasps."""
-        result = self.policy.plan(frame, self._rng, region)
+        result = self.policy.plan(frame, self._rng, region, outline)
         if not result.grasps:
-            raise NoGrasp("no antipodal pair of depth edges on the object")
+            raise NoGrasp("no antipodal pair of edges on the object")
         ranked = [GraspCandidate(g, MAX_THROW_M if object_points is None
                                  else opening_about(g, object_points), float(q), self.name)
                   for g, q in zip(result.grasps, result.quality, strict=True)]
@@ -82,4 +84,4 @@ class DexNetPlanner:
         none."""
         frame = DepthFrame(fill_holes(obs.depth_m), obs.intrinsics, obs.T_world_camera)
         return self.plan_frame(frame, sampling_region(detection.mask), exclude,
-                               detection.points)
+                               detection.points, detection.mask)

@@ -2,9 +2,11 @@
 in; the probability that the grasp holds, out.
 
 The layout follows the public Dex-Net 4.0 parallel-jaw network at a smaller input: the crop is a
-96 x 96 pixel window (it spans the 135 mm throw at 1.2 m) resampled to 32 x 32, with the jaw
-axis horizontal. Depths in the crop are taken relative to the grasp depth, so the image stream
-sees shape and the pose stream sees distance.
+96 x 96 pixel window (it spans the 135 mm throw at 1.2 m) resampled to 48 x 48, with the jaw
+axis horizontal: 3.5 mm a pixel at 1 m, so an 8 mm rod is two pixels wide (at 32 x 32 it was
+one and a half, too few for the network to tell across the rod from along it). Depths in the
+crop are taken relative to the grasp depth, so the image stream sees shape and the pose stream
+sees distance.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from ..classify import ModelFileError
 
 MODELS = Path(__file__).resolve().parent.parent.parent / "models"
 WINDOW_PX = 96
-CROP_PX = 32
+CROP_PX = 48
 RELATIVE_RANGE_M = 0.08
 """Crop depths are clipped to the grasp depth plus or minus this much."""
 DEPTH_MEAN_M, DEPTH_SCALE_M = 1.0, 0.25
@@ -33,7 +35,7 @@ def model_path(policy: str) -> Path:
 
 
 def crops(depth_m: np.ndarray, grasps_image: np.ndarray) -> np.ndarray:
-    """Return one crop per image grasp (u, v, angle, depth): (N, 32, 32) float32 depths
+    """Return one crop per image grasp (u, v, angle, depth): (N, CROP_PX, CROP_PX) float32 depths
     relative to the grasp depth, clipped to +-RELATIVE_RANGE_M, the jaw axis along the crop's
     rows and the grasp centre at the crop's centre."""
     out = np.empty((len(grasps_image), CROP_PX, CROP_PX), np.float32)
@@ -52,7 +54,8 @@ def crops(depth_m: np.ndarray, grasps_image: np.ndarray) -> np.ndarray:
 
 def network_inputs(crop_stack: np.ndarray, depths_m: np.ndarray) -> tuple[torch.Tensor,
                                                                           torch.Tensor]:
-    """Return the normalised (image, pose) tensors for crops (N, 32, 32) and depths (N,)."""
+    """Return the normalised (image, pose) tensors for crops (N, CROP_PX, CROP_PX) and
+    depths (N,)."""
     image = torch.from_numpy(crop_stack / RELATIVE_RANGE_M).float().unsqueeze(1)
     pose = torch.from_numpy((np.asarray(depths_m) - DEPTH_MEAN_M) / DEPTH_SCALE_M).float()
     return image, pose.unsqueeze(1)
@@ -63,7 +66,7 @@ class GQCNN(nn.Module):
     stream (fc 16), merged (fc 128, fc 2). ``forward`` returns logits; ``quality`` the
     probability of success.
 
-    Dex-Net 4.0 convolves its 96 x 96 input at full resolution; on a 32 x 32 crop a strided
+    Dex-Net 4.0 convolves its 96 x 96 input at full resolution; on the smaller crop a strided
     first convolution sees as far and scores four times as many crops a second on a CPU as a
     full-resolution one followed by pooling.
     """
@@ -75,7 +78,7 @@ class GQCNN(nn.Module):
             nn.Conv2d(16, 16, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
             nn.Conv2d(16, 32, 3, padding=1), nn.ReLU(),
             nn.Conv2d(32, 32, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Flatten(), nn.Linear(32 * 4 * 4, 128), nn.ReLU())
+            nn.Flatten(), nn.Linear(32 * (CROP_PX // 8) ** 2, 128), nn.ReLU())
         self.pose = nn.Sequential(nn.Linear(1, 16), nn.ReLU())
         self.merge = nn.Sequential(nn.Linear(128 + 16, 128), nn.ReLU(), nn.Linear(128, 2))
 

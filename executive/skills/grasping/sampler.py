@@ -120,6 +120,42 @@ def find_edges(frame: DepthFrame, threshold_m: float, region: np.ndarray | None 
     return Edges(pixels, normals, near[v, u])
 
 
+TOP_WINDOW_PX = 6
+"""Half the window (pixels, about 11 mm at 1 m) in which ``local_top`` looks for the top."""
+
+
+def local_top(frame: DepthFrame, grasps: list[GraspPose]) -> np.ndarray:
+    """Return the height (N,) of the highest surface near each grasp centre: the 90th
+    percentile of the world heights seen in a window about the centre's pixel."""
+    centres = np.array([[g.x, g.y, 0.0] for g in grasps])
+    pixels = np.rint(project(frame.camera_points(centres), frame.intrinsics)).astype(int)
+    r = np.arange(-TOP_WINDOW_PX, TOP_WINDOW_PX + 1)
+    du, dv = (a.ravel() for a in np.meshgrid(r, r))
+    h, w = frame.depth_m.shape
+    u = np.clip(pixels[:, :1] + du, 0, w - 1)
+    v = np.clip(pixels[:, 1:] + dv, 0, h - 1)
+    points = frame.world_points(np.stack([u.ravel(), v.ravel()], axis=-1).astype(np.float64),
+                                frame.depth_m[v.ravel(), u.ravel()])
+    return np.percentile(points[:, 2].reshape(len(grasps), -1), 90, axis=1)
+
+
+def outline_edges(frame: DepthFrame, mask: np.ndarray) -> Edges:
+    """Return the boundary pixels of an object ``mask`` as edges, their normals pointing out
+    of it: for an object too flat for any depth threshold (a sheet), whose mask perception
+    found by colour."""
+    inside = mask.astype(np.uint8)
+    boundary = inside.astype(bool) & ~cv2.erode(inside, np.ones((3, 3), np.uint8)).astype(bool)
+    v, u = np.nonzero(boundary)
+    smooth = cv2.GaussianBlur(inside.astype(np.float32), (7, 7), 0)
+    gy, gx = np.gradient(smooth)
+    magnitude = np.hypot(gx[v, u], gy[v, u])
+    keep = magnitude > 1e-6
+    v, u = v[keep], u[keep]
+    normals = -np.stack([gx[v, u], gy[v, u]], axis=-1) / magnitude[keep, None]
+    pixels = np.stack([u, v], axis=-1).astype(np.float64)
+    return Edges(pixels, normals, frame.depth_m[v, u].astype(np.float64))
+
+
 def antipodal_pairs(frame: DepthFrame, edges: Edges, rng: np.random.Generator,
                     friction: float = FRICTION_COEFFICIENT) -> tuple[np.ndarray, np.ndarray]:
     """Return the antipodal pairs among the edges as (first, second) index arrays.
@@ -163,14 +199,17 @@ class AntipodalSampler(ABC):
         self.edge_threshold_m = edge_threshold_m
 
     def sample(self, frame: DepthFrame, count: int, rng: np.random.Generator,
-               region: np.ndarray | None = None) -> list[GraspPose]:
+               region: np.ndarray | None = None,
+               outline: np.ndarray | None = None) -> list[GraspPose]:
         """Return up to ``count`` grasps from distinct antipodal pairs with edges inside
         ``region`` (a boolean mask; default the whole image): fewer when there are fewer pairs,
-        none on a flat floor."""
+        none on a flat floor. When the depth edges hold no pair, the boundary of ``outline``
+        (an object's mask), if given, stands in for them."""
         edges = find_edges(frame, self.edge_threshold_m, region)
-        if len(edges.pixels) < 2:
-            return []
         first, second = antipodal_pairs(frame, edges, rng)
+        if len(first) == 0 and outline is not None:
+            edges = outline_edges(frame, outline)
+            first, second = antipodal_pairs(frame, edges, rng)
         if len(first) == 0:
             return []
         order = rng.permutation(len(first))[:count]
@@ -180,6 +219,11 @@ class AntipodalSampler(ABC):
     def lower(self, frame: DepthFrame, edges: Edges, i: int, j: int,
               rng: np.random.Generator) -> GraspPose:
         """Return the grasp for the pair (i, j), lowered from its reference pose."""
+
+    def constrain(self, frame: DepthFrame, grasps: list[GraspPose]) -> list[GraspPose]:
+        """Return the grasps a policy's refit produced, moved back inside what this sampler
+        would have proposed (by default, as they are)."""
+        return grasps
 
     @staticmethod
     def _axis(frame: DepthFrame, edges: Edges, i: int, j: int) -> tuple[np.ndarray, float]:
@@ -206,6 +250,16 @@ class HeightOffsetSampler(AntipodalSampler):
         z = contacts[:, 2].max() - rng.uniform(*self.offset_m)
         return GraspPose(float(centre[0]), float(centre[1]), float(max(z, MIN_TCP_HEIGHT_M)),
                          theta)
+
+    def constrain(self, frame: DepthFrame, grasps: list[GraspPose]) -> list[GraspPose]:
+        """Return the grasps with each at least the smallest offset below the local top (and
+        no lower than MIN_TCP_HEIGHT_M): a refit that drifts upwards would grasp a thin
+        object above it."""
+        if not grasps:
+            return grasps
+        highest = np.maximum(local_top(frame, grasps) - self.offset_m[0], MIN_TCP_HEIGHT_M)
+        return [GraspPose(g.x, g.y, float(min(g.z, top)), g.theta)
+                for g, top in zip(grasps, highest, strict=True)]
 
 
 class DepthOffsetSampler(AntipodalSampler):
