@@ -4,7 +4,9 @@ real pybullet scenes and renders."""
 import numpy as np
 import pytest
 
+from executive.skills.control import GraspPose
 from executive.skills.grasping.gqcnn import CROP_PX, crops
+from executive.skills.grasping.planner import MIN_TCP_HEIGHT_M
 from executive.skills.grasping.sampler import (
     DepthFrame,
     DepthOffsetSampler,
@@ -186,3 +188,18 @@ def test_a_grasp_planned_low_is_judged_with_its_tips_on_the_floor():
         from_floor = judge(heap.client, across, com, mass, opening=0.06, floor_grasp_tcp_m=0.02)
     assert REASONS[as_planned.reason[0]] == "miss"
     assert REASONS[from_floor.reason[0]] == "ok"
+
+
+def test_the_height_offset_keeps_a_refit_grasp_below_the_local_top():
+    with Heap([SHEET, LONG_BOX], np.random.default_rng(0), settle_s=0.2,
+              placements=[(0.0, 0.0, 0.0), (0.0, 0.2, 0.0)]) as heap:
+        frame = frame_of(heap, look_at(np.array([-0.2, 0.1, 0.9]), np.array([0.0, 0.1, 0.0])))
+    sampler = HeightOffsetSampler()
+    # Refits that drifted up: 25 mm over the 3 mm sheet, 70 mm over the 60 mm box.
+    drifted = [GraspPose(0.0, 0.0, 0.025, 0.0), GraspPose(0.0, 0.2, 0.07, 0.0),
+               GraspPose(0.0, 0.2, 0.02, 0.0)]
+    sheet, box_high, box_low = sampler.constrain(frame, drifted)
+    assert sheet.z == pytest.approx(MIN_TCP_HEIGHT_M)
+    assert box_high.z == pytest.approx(0.06 - 0.015, abs=0.003)
+    assert box_low.z == pytest.approx(0.02)
+    assert DepthOffsetSampler().constrain(frame, drifted) == drifted
