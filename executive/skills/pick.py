@@ -147,7 +147,8 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
 
 
 def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
-    """Open, descend in the cylinder posture, close; return the measured jaw width.
+    """Open, descend in the cylinder posture, close; return the measured jaw width. A grasp
+    planned below FLOOR_GRASP_TCP_M is taken from the floor (``_grasp_from_floor``).
 
     Raises SkillFailure grasp.collision when the hand is blocked on the way down and grasp.miss
     when the jaws close on nothing.
