@@ -7,8 +7,7 @@ with exact labels.
 
 The networks were trained on labels with the jaws open fully (135 mm), the most cautious
 opening; planners open them only as far as the object needs about the grasp (as the PCA planner
-does), which never collides where the full opening would not, and keeps the HSR's finger tips,
-which drop as the jaws close along their arc, from being driven into the floor.
+does), which never collides where the full opening would not.
 """
 
 from __future__ import annotations
