@@ -97,3 +97,13 @@ def test_tips_that_touch_down_on_the_object_are_a_collision():
             pick.grasp(robot, GraspCandidate(GraspPose(0.7, 0.0, 0.011, 0.0), 0.05, 1.0, "t"))
         assert failure.value.kind == "grasp.collision"
         assert "on the object" in str(failure.value)
+
+
+@pytest.mark.parametrize("seen_height, from_floor", [(0.024, False), (0.010, True)])
+def test_a_low_grasp_goes_to_the_floor_only_on_an_object_seen_low(seen_height, from_floor):
+    # The knob: a 28 mm grip over a 36 mm, 4 mm skirt. Taken from the floor the pads would
+    # meet the skirt; seen as 24 mm tall it keeps its planned height.
+    world, body, robot, candidate = rod_trial(0, 0.0116, "knob_1")
+    with world:
+        pick.grasp(robot, candidate, object_height_m=seen_height)
+        assert (tip_height(world) < 0.0015) == from_floor

@@ -19,7 +19,7 @@ class Grasp(Stage):
         ctx = self.context
         candidate = self.bb.get(keys.CANDIDATE)
         if ctx.controller == "cylinder":
-            width = pick.grasp(ctx.robot, candidate)
+            width = pick.grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
         else:
             width = pick.grasp_whole_body(ctx.robot, candidate, ctx.controller)
         self.bb.set(keys.HELD_WIDTH, width)

@@ -94,7 +94,7 @@ def run_trial(trial: GraspTrial) -> dict:
             first = pick.plan(planner, target, scene.observation)
             grasp, _ = pick.align(robot, first, target, planner, classifier, rng,
                                   check_class=False)
-            held = pick.grasp(robot, grasp)
+            held = pick.grasp(robot, grasp, target.height_m)
             pick.verify_lift(robot, held)
             outcome["result"] = "success" if body in world.held_objects() else "not_held"
         except SkillFailure as failure:

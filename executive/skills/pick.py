@@ -35,6 +35,9 @@ taken from the floor: the tips go down until the wrist sensor feels the floor an
 the jaws close, whatever the lift's error and however the tips move as the fingers close
 (Dex-Net MM Sect. V-B: height error is the main failure). Higher grasps descend as planned:
 gripping a taller object at its very bottom edge (a lidded box) can hook it on a finger."""
+FLOOR_GRASP_MAX_HEIGHT_M = 0.022
+"""Objects seen this tall or taller keep their planned height, however low: taken from the floor,
+the pads would meet a foot or flange at the bottom (a knob's skirt) instead of the body."""
 TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 FLOOR_PROBE_M = 0.015
 """A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
@@ -146,9 +149,11 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     return refined, close
 
 
-def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
+def grasp(robot: RobotInterface, candidate: GraspCandidate,
+          object_height_m: float | None = None) -> float:
     """Open, descend in the cylinder posture, close; return the measured jaw width. A grasp
-    planned below FLOOR_GRASP_TCP_M is taken from the floor (``_grasp_from_floor``).
+    planned below FLOOR_GRASP_TCP_M is taken from the floor (``_grasp_from_floor``) unless the
+    object was seen FLOOR_GRASP_MAX_HEIGHT_M tall or taller (``object_height_m``).
 
     Raises SkillFailure grasp.collision when the hand is blocked on the way down and grasp.miss
     when the jaws close on nothing.
@@ -159,7 +164,8 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate) -> float:
     above = {**control.CYLINDER_POSTURE, "wrist_roll": roll,
              "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
     robot.move_joints(above)
-    if pose.z < FLOOR_GRASP_TCP_M:
+    low_object = object_height_m is None or object_height_m < FLOOR_GRASP_MAX_HEIGHT_M
+    if pose.z < FLOOR_GRASP_TCP_M and low_object:
         return _grasp_from_floor(robot, candidate, above)
     try:
         robot.move_joints({**above, "arm_lift": control.cylinder_lift(robot, pose.z)},
