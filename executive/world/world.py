@@ -40,7 +40,7 @@ SURFACE_DAMPING = 100.0
 SURFACE_CLOSING_SCALE = 0.3
 """A surface-following close runs the fingers at 30 mm/s, not 100, and squeezes as slowly: a
 light object that the first pad meets then slides along the floor to the other instead of
-tipping over (a 2 cm cube, jaws square to it: held 10 of 10 slow closes, 2 of 10 fast)."""
+tipping over (a 2 cm cube, jaws square to it: held 9 of 10 slow closes, 2 of 10 fast)."""
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
 
