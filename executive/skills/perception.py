@@ -115,11 +115,12 @@ def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float,
                  > ROBOT_CLEARANCE_M))
     near_floor = valid & inside & (np.abs(height) < MIN_HEIGHT_M)
     coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
-    raised = (valid & inside & (height > MIN_HEIGHT_M) & (height < 0.4)).astype(np.uint8)
+    candidate = valid & inside & (height < 0.4)
     # Depth noise leaves specks that an opening removes; colour does not, and opening it would
     # cut an object's thin parts (a ring's sides) away.
-    raised = cv2.morphologyEx(raised, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    flat = valid & inside & coloured & (height > -MIN_HEIGHT_M) & (height < 0.4)
+    raised = cv2.morphologyEx((candidate & (height > MIN_HEIGHT_M)).astype(np.uint8),
+                              cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    flat = candidate & coloured & (height > -MIN_HEIGHT_M)
     mask = (raised.astype(bool) | flat).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     detections = []

@@ -167,13 +167,20 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate,
     low_object = object_height_m is None or object_height_m < FLOOR_GRASP_MAX_HEIGHT_M
     if pose.z < FLOOR_GRASP_TCP_M and low_object:
         return _grasp_from_floor(robot, candidate, above)
+    _descend(robot, above, control.cylinder_lift(robot, pose.z))
+    return _close_on_object(robot, candidate)
+
+
+def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
+             stop_force_n: float | None = None) -> None:
+    """Lower the hand from ``above`` to ``arm_lift``, guarded by ``stop_force_n`` if given.
+    Raises SkillFailure grasp.collision, back above, when the hand is blocked on its way."""
     try:
-        robot.move_joints({**above, "arm_lift": control.cylinder_lift(robot, pose.z)},
-                          timeout_s=8.0)
+        robot.move_joints({**above, "arm_lift": arm_lift}, timeout_s=8.0,
+                          stop_force_n=stop_force_n)
     except MotionTimeout:
         robot.move_joints(above)
         raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
-    return _close_on_object(robot, candidate)
 
 
 def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
@@ -182,12 +189,7 @@ def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
     jaw width. Raises SkillFailure grasp.collision when the tips touch down on the object,
     grasp.miss when the jaws close on nothing."""
     floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
-    try:
-        robot.move_joints({**above, "arm_lift": floor_lift - FLOOR_PROBE_M}, timeout_s=8.0,
-                          stop_force_n=TOUCH_FORCE_N)
-    except MotionTimeout:
-        robot.move_joints(above)
-        raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
+    _descend(robot, above, floor_lift - FLOOR_PROBE_M, TOUCH_FORCE_N)
     touched_at = robot.joints()["arm_lift"] - floor_lift
     if touched_at > FLOOR_BAND_M:
         robot.move_joints(above)

@@ -109,8 +109,8 @@ class RobotInterface:
 
     def command_gripper(self, width_m: float, follow_surface: bool = False) -> float:
         """Open or close the jaws towards ``width_m``; return the measured width. With
-        ``follow_surface`` the arm lift keeps the finger tips lightly on what they rest on
-        (force control on the wrist sensor) while the jaws move."""
+        ``follow_surface`` the arm lift, made compliant, keeps the finger tips lightly on what
+        they rest on while the jaws move."""
         return self._world.command_gripper(width_m, follow_surface=follow_surface)
 
     def wait(self, seconds: float) -> None:

@@ -145,6 +145,29 @@ class Robot:
         q = self.positions(FINGER_JOINTS)
         return q["finger_l"] + q["finger_r"]
 
+    def velocity(self, joint: str) -> float:
+        """Return the true velocity of ``joint``."""
+        return p.getJointState(self.body, self.joints[joint], physicsClientId=self.client)[1]
+
+    def gravity_force(self, joint: str) -> float:
+        """Return the force (or torque) ``joint`` needs to hold the robot still against gravity
+        in its present configuration (inverse dynamics at rest)."""
+        q = list(self.positions().values())
+        zero = [0.0] * len(q)
+        forces = p.calculateInverseDynamics(self.body, q, zero, zero,
+                                            physicsClientId=self.client)
+        return float(forces[self.movable.index(joint)])
+
+    def push(self, joint: str, force: float) -> None:
+        """Drive ``joint`` with a force (or torque) for the next step, its motor off: call it
+        every step to hold the joint under force control; ``hold`` gives it back to position
+        control."""
+        index = self.joints[joint]
+        p.setJointMotorControl2(self.body, index, p.VELOCITY_CONTROL, force=0.0,
+                                physicsClientId=self.client)
+        p.setJointMotorControl2(self.body, index, p.TORQUE_CONTROL, force=force,
+                                physicsClientId=self.client)
+
     def wrist_force(self) -> float:
         """Return the wrist sensor's force along the hand axis in newtons: the hand's weight
         alone reads about -6 N, and a push up on the finger tips adds to it."""

@@ -383,23 +383,12 @@ class World:
         gravity compensation, so the tips stay on what they rest on however they move along
         the jaws' arc. Returns the function that puts the lift back under position control,
         holding where it then is."""
-        lift = self.robot.joints["arm_lift"]
-        names = self.robot.movable
         target = self.robot.position("arm_lift") - SURFACE_PRESS_M
-        p.setJointMotorControl2(self.robot.body, lift, p.VELOCITY_CONTROL, force=0.0,
-                                physicsClientId=self.client)
 
         def push(_: World) -> None:
-            states = p.getJointStates(self.robot.body, [self.robot.joints[n] for n in names],
-                                      physicsClientId=self.client)
-            q = [s[0] for s in states]
-            gravity = p.calculateInverseDynamics(self.robot.body, q, [0.0] * len(q),
-                                                 [0.0] * len(q), physicsClientId=self.client)
-            z, v = states[names.index("arm_lift")][:2]
-            force = (gravity[names.index("arm_lift")]
-                     + SURFACE_STIFFNESS_N_PER_M * (target - z) - SURFACE_DAMPING * v)
-            p.setJointMotorControl2(self.robot.body, lift, p.TORQUE_CONTROL, force=force,
-                                    physicsClientId=self.client)
+            spring = SURFACE_STIFFNESS_N_PER_M * (target - self.robot.position("arm_lift"))
+            damper = SURFACE_DAMPING * self.robot.velocity("arm_lift")
+            self.robot.push("arm_lift", self.robot.gravity_force("arm_lift") + spring - damper)
 
         push(self)
         remove = self.add_step_hook(push)
