@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench guard guard-record clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,14 @@ bench: $(STAMP)
 	$(BIN)/executive bench declutter missions/machine_shop.yaml --seeds 1-5 --workers 2
 	$(BIN)/executive bench grasp --policies dexnet_mm,dexnet4,pca --attempts 5 --workers 2
 	$(BIN)/executive grasp agreement --heaps 16 --grasps 8 --workers 2
+
+# The behaviour guard (guard/run.py): structural changes leave every case's outputs as recorded.
+# About 45 minutes on 2 cores.
+guard: $(STAMP)
+	$(BIN)/python guard/run.py
+
+guard-record: $(STAMP)
+	$(BIN)/python guard/run.py --record
 
 clean:
 	rm -rf $(VENV) build *.egg-info
