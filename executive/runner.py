@@ -23,13 +23,13 @@ from .mission import Mission
 from .record.report import build_report
 from .record.trial_log import TrialLog
 from .recovery import RecoveryMachine
+from .robot.site import bin_centres
 from .skills.classify import CLASSIFIER_PATH, AppearanceClassifier
 from .skills.grasping import planner_named
-from .world.interface import RobotInterface
-from .world.layout import bin_centres
 from .world.objects import BENCHMARK, by_id
 from .world.reality import load_reality
 from .world.scene import choose_machine_shop, scatter
+from .world.simulated_robot import SimulatedRobot
 from .world.world import World
 
 MAX_TICKS = 20_000
@@ -105,7 +105,7 @@ def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionR
 def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: int,
                  log: TrialLog, recorder, classifier: AppearanceClassifier,
                  options: RunOptions) -> MissionRun:
-    robot = RobotInterface(world)
+    robot = SimulatedRobot(world)
     root = build_root()
     tree = py_trees.trees.BehaviourTree(root)
     reader = tree.root.attach_blackboard_client("runner", namespace=keys.NAMESPACE)

@@ -5,8 +5,8 @@ import pybullet as p
 import pytest
 
 from executive.geometry import apply
+from executive.robot.camera import XTION, deproject, project
 from executive.skills.control import LOOK
-from executive.world.camera import XTION, deproject, project
 
 
 def _marker(world, xyz, radius=0.01):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from executive.robot.camera import XTION
 from executive.skills.control import LOOK
-from executive.world.camera import XTION
 from executive.world.effects import (
     ArmHeightError,
     BaseMotionError,

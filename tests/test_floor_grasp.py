@@ -10,9 +10,9 @@ from executive.skills import control, pick
 from executive.skills.control import GraspPose
 from executive.skills.failures import SkillFailure
 from executive.skills.grasping import GraspCandidate
-from executive.world.interface import RobotInterface
 from executive.world.objects import by_id
 from executive.world.reality import load_reality, reality_path
+from executive.world.simulated_robot import SimulatedRobot
 from executive.world.world import World
 
 
@@ -22,9 +22,9 @@ def tip_height(world: World) -> float:
                          physicsClientId=world.client)[0][2] for s in "lr") + 0.001
 
 
-def hand_over_floor(seed: int) -> tuple[World, RobotInterface, dict[str, float]]:
+def hand_over_floor(seed: int) -> tuple[World, SimulatedRobot, dict[str, float]]:
     world = World(seed=seed, reality=load_reality(reality_path("hsr")))
-    robot = RobotInterface(world)
+    robot = SimulatedRobot(world)
     robot.command_gripper(0.06)
     above = {**control.CYLINDER_POSTURE, "wrist_roll": 0.0,
              "arm_lift": control.cylinder_lift(robot, 0.05)}
@@ -72,7 +72,7 @@ def rod_trial(seed: int, z: float, spec_id: str = "l3_thin_rod"):
     world = World(seed=seed, reality=load_reality(reality_path("hsr")))
     body = world.add_object(by_id(spec_id), 0.7, 0.0, 0.0)
     world.settle(0.5)
-    robot = RobotInterface(world)
+    robot = SimulatedRobot(world)
     robot.move_joints(control.LOOK)
     control.align_cylinder(robot, np.array([0.7, 0.0]))
     candidate = GraspCandidate(GraspPose(0.7, 0.0, z, np.pi / 2), 0.06, 1.0, "test")

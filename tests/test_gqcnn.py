@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from executive.cli import main
+from executive.robot.camera import XTION
 from executive.skills.classify import ModelFileError
 from executive.skills.grasping.cem import CrossEntropyPolicy
 from executive.skills.grasping.dexnet import DexNetPlanner
 from executive.skills.grasping.gqcnn import CROP_PX, GQCNN, TrainedGQCNN, model_path
 from executive.skills.grasping.sampler import DepthFrame, HeightOffsetSampler
-from executive.world.camera import XTION
 from executive.world.heap import Heap, heap_objects, look_at
 from executive.world.reality import load_reality, reality_path
 

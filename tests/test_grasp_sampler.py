@@ -4,6 +4,7 @@ real pybullet scenes and renders."""
 import numpy as np
 import pytest
 
+from executive.robot.camera import XTION, project
 from executive.skills.control import GraspPose
 from executive.skills.grasping.gqcnn import CROP_PX, crops
 from executive.skills.grasping.planner import MIN_TCP_HEIGHT_M
@@ -15,7 +16,6 @@ from executive.skills.grasping.sampler import (
     image_grasps,
     outline_edges,
 )
-from executive.world.camera import XTION, project
 from executive.world.grasp_truth import REASONS, judge
 from executive.world.heap import Heap, look_at
 from executive.world.reality import NOMINAL

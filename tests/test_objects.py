@@ -5,15 +5,8 @@ import math
 import pybullet as p
 import pytest
 
-from executive.world.objects import (
-    BENCHMARK,
-    CLASSES,
-    MACHINE_SHOP,
-    ObjectSpec,
-    Part,
-    by_id,
-    spawn,
-)
+from executive.robot.site import CLASSES
+from executive.world.objects import BENCHMARK, MACHINE_SHOP, ObjectSpec, Part, by_id, spawn
 from executive.world.shapes import MAX_PARTS
 
 ALL = MACHINE_SHOP + BENCHMARK

@@ -3,16 +3,17 @@
 import numpy as np
 import pytest
 
+from executive.robot.observation import Observation
+from executive.robot.site import workspace_bounds
 from executive.skills.classify import AppearanceClassifier, ModelFileError
 from executive.skills.grasping import PcaPlanner, filter_excluded
 from executive.skills.grasping.planner import NoGrasp
 from executive.skills.perception import fit_floor, segment
 from executive.skills.pick import survey_posture
-from executive.world.interface import Observation, RobotInterface
-from executive.world.layout import workspace_bounds
 from executive.world.objects import by_id
 from executive.world.reality import load_reality, reality_path
 from executive.world.scene import choose_machine_shop, scatter
+from executive.world.simulated_robot import SimulatedRobot
 from executive.world.world import World
 
 
@@ -22,7 +23,7 @@ def scene():
     rng = np.random.default_rng(4)
     specs = choose_machine_shop(2, rng)
     bodies = scatter(world, specs, rng)
-    robot = RobotInterface(world)
+    robot = SimulatedRobot(world)
     robot.move_joints(survey_posture())
     obs = robot.capture()
     yield world, specs, bodies, robot, obs
@@ -41,7 +42,7 @@ def test_objects_on_the_floor_are_found_near_where_they_stand(scene):
 
 def test_an_empty_floor_has_no_objects():
     with World(seed=0, reality=load_reality(reality_path("hsr"))) as world:
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         robot.move_joints(survey_posture())
         found = segment(robot.capture(), workspace_bounds(), robot.base_pose()[:2],
                         np.random.default_rng(0))
@@ -52,7 +53,7 @@ def test_a_sheet_too_thin_for_depth_is_found_by_its_colour():
     with World(seed=3, reality=load_reality(reality_path("hsr"))) as world:
         world.add_object(by_id("l3_thin_sheet"), 0.7, 0.05, 0.4)
         world.settle(0.5)
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         robot.move_joints(survey_posture())
         obs = robot.capture()
         (sheet,) = segment(obs, workspace_bounds(), robot.base_pose()[:2],
@@ -109,7 +110,7 @@ def _detection_of(world, robot, spec_id, x, y, yaw):
 
 def test_pca_closes_the_jaws_across_a_long_objects_axis():
     with World(seed=0) as world:
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         _, obs, detection = _detection_of(world, robot, "file_1", 0.8, 0.1, 0.6)
         best = PcaPlanner().plan(detection, obs)[0]
     # The file lies along yaw 0.6: the jaws close across it, on its axis.
@@ -122,7 +123,7 @@ def test_pca_closes_the_jaws_across_a_long_objects_axis():
 
 def test_replanning_skips_a_grasp_that_failed():
     with World(seed=0) as world:
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         _, obs, detection = _detection_of(world, robot, "file_1", 0.8, 0.1, 0.6)
         first = PcaPlanner().plan(detection, obs)[0]
         second = PcaPlanner().plan(detection, obs, exclude=[first.pose])[0]

@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 
+from executive.robot.errors import MotionTimeout
+from executive.robot.hsr import ARM_JOINTS, JOINT_LIMITS, MAX_THROW_M
 from executive.skills.control import CYLINDER_POSTURE, LOOK, GraspPose, reach
-from executive.world.hsr_model import JOINT_LIMITS, MAX_THROW_M
-from executive.world.interface import RobotInterface
-from executive.world.robot import ARM_JOINTS
-from executive.world.world import MotionTimeout
+from executive.world.simulated_robot import SimulatedRobot
 
 
 def test_gripper_opens_to_its_135_mm_throw_and_closes(world):
@@ -52,7 +51,7 @@ def test_cylinder_posture_points_the_hand_straight_down(world):
 def test_each_controller_reaches_a_target_within_a_millimetre_in_the_nominal_world(
         world, controller):
     target = GraspPose(0.9, -0.2, 0.03, 0.7)
-    reach(RobotInterface(world), controller, target)
+    reach(SimulatedRobot(world), controller, target)
     T = world.tcp_transform()
     assert np.linalg.norm(T[:2, 3] - target.position[:2]) < 1.5e-3
     assert T[2, 3] == pytest.approx(target.z, abs=3e-3)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from executive.world.tracker import BaseTracker, ObjectTracker, wrap_angle
+from executive.robot.tracker import BaseTracker, ObjectTracker, wrap_angle
 
 
 def compose(pose: np.ndarray, delta: np.ndarray) -> np.ndarray:

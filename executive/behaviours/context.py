@@ -10,11 +10,11 @@ import numpy as np
 
 from ..faults import FaultInjector
 from ..recovery import RecoveryMachine
+from ..robot.contract import RobotInterface
 from ..skills import pick
 from ..skills.classify import AppearanceClassifier
 from ..skills.grasping import GraspPlanner
 from ..world.faults import WorldFaults
-from ..world.interface import RobotInterface
 
 
 @dataclass

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from ..robot.site import CLASSES
 from ..skills import pick
-from ..world.objects import CLASSES
 from . import keys
 from .stage import Stage
 

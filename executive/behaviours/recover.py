@@ -8,7 +8,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from ..world.world import DeadlineExceeded, MotionTimeout
+from ..robot.errors import DeadlineExceeded, MotionTimeout
 from . import keys
 from .context import MissionContext
 

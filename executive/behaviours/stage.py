@@ -8,8 +8,8 @@ from typing import Any, ClassVar
 import py_trees
 from py_trees.common import Status
 
+from ..robot.errors import DeadlineExceeded, MotionTimeout
 from ..skills.failures import SkillFailure
-from ..world.world import DeadlineExceeded, MotionTimeout
 from . import keys
 from .context import MissionContext
 

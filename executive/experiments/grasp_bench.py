@@ -17,16 +17,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..robot.errors import MotionTimeout
+from ..robot.observation import Observation
 from ..skills import pick
 from ..skills.classify import AppearanceClassifier
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate, GraspPlanner, planner_named
 from ..skills.perception import Detection
-from ..world.interface import Observation, RobotInterface
 from ..world.objects import BENCHMARK
 from ..world.reality import load_reality, reality_path
-from ..world.world import MotionTimeout, World
+from ..world.simulated_robot import SimulatedRobot
+from ..world.world import World
 from .pool import map_tasks
 
 PAPER_FIG_6 = {
@@ -86,7 +88,7 @@ def run_trial(trial: GraspTrial) -> dict:
                                 float(rng.uniform(-np.pi, np.pi)))
         world.settle(0.5)
         lo, hi = world.object_aabb(body)
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         grasp: GraspCandidate | None = None
         try:
             scene = pick.look(robot, classifier, rng)

@@ -16,11 +16,11 @@ import numpy as np
 import pybullet as p
 
 from ..geometry import apply
+from ..robot.camera import deproject
+from ..robot.site import workspace_bounds
 from ..skills.control import CONTROLLERS, READY, GraspPose, reach
-from ..world.camera import deproject
-from ..world.interface import RobotInterface
-from ..world.layout import workspace_bounds
 from ..world.reality import Reality
+from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 from .pool import map_tasks
 
@@ -64,7 +64,7 @@ def _add_marker(world: World, xy: Sequence[float]) -> int:
     return p.createMultiBody(0, -1, visual, (xy[0], xy[1], 0.001), physicsClientId=world.client)
 
 
-def locate_red_marker(robot: RobotInterface) -> np.ndarray | None:
+def locate_red_marker(robot: SimulatedRobot) -> np.ndarray | None:
     """Return the world position of the red marker seen in a fresh frame, or None."""
     obs = robot.capture()
     hsv = cv2.cvtColor(obs.rgb, cv2.COLOR_RGB2HSV)
@@ -85,7 +85,7 @@ def run_trial(trial: Trial) -> tuple[float, float]:
     """Return the (x, y) error in metres of the true grasp point against the target."""
     with World(seed=trial.seed, reality=trial.reality) as world:
         _add_marker(world, trial.target.position[:2])
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         robot.move_joints(READY)
         reach(robot, trial.controller, trial.target, relocate=lambda: locate_red_marker(robot))
         error = world.tcp_transform()[:3, 3] - trial.target.position

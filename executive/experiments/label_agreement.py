@@ -14,18 +14,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..robot.camera import XTION
+from ..robot.errors import MotionTimeout
+from ..robot.hsr import MAX_THROW_M
 from ..skills import control, pick
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate
 from ..skills.grasping.sampler import DepthFrame, HeightOffsetSampler, fill_holes, sampling_region
-from ..world.camera import XTION
 from ..world.grasp_truth import REASONS, judge, robust_quality
 from ..world.heap import Heap, camera_pose, heap_objects
-from ..world.hsr_model import MAX_THROW_M
-from ..world.interface import RobotInterface
 from ..world.reality import NOMINAL, load_reality, reality_path
-from ..world.world import MotionTimeout, World
+from ..world.simulated_robot import SimulatedRobot
+from ..world.world import World
 from .pool import map_tasks
 
 HEAP_OFFSET_XY = np.array([0.8, 0.0])
@@ -52,7 +53,7 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
                                          position[1] + HEAP_OFFSET_XY[1], position[2]),
                                   orientation)
             bodies[body] = spec
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         target = GraspPose(grasp.x + HEAP_OFFSET_XY[0], grasp.y + HEAP_OFFSET_XY[1], grasp.z,
                            grasp.theta)
         axis = control.cylinder_axis_in_base(robot)

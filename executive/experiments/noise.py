@@ -13,8 +13,8 @@ import cv2
 import numpy as np
 import pybullet as p
 
+from ..robot.camera import Intrinsics
 from ..skills.control import LOOK
-from ..world.camera import Intrinsics
 from ..world.reality import Reality
 from ..world.world import World
 

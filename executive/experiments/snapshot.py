@@ -7,9 +7,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..robot.site import WORKSPACE_CENTER_XY
 from ..skills.control import LOOK
 from ..world.camera import Frame
-from ..world.layout import WORKSPACE_CENTER_XY
 from ..world.reality import Reality
 from ..world.scene import choose_machine_shop, scatter
 from ..world.world import World

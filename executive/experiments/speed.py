@@ -8,9 +8,9 @@ import time
 import numpy as np
 
 from ..skills.control import GraspPose, carry_over, go_to, lift, reach
-from ..world.interface import RobotInterface
 from ..world.objects import by_id
 from ..world.reality import Reality
+from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 
 OBJECT_ID = "battery_box_1"
@@ -20,7 +20,7 @@ def pick_and_place(world: World) -> bool:
     """Grasp the first object in the scene, drop it in its bin, return home; return whether
     it ended in the right bin. The grasp pose comes from the truth: this times motion only."""
     body, placed = next(iter(world.objects.items()))
-    robot = RobotInterface(world)
+    robot = SimulatedRobot(world)
     x, y, _ = world.object_position(body)
     lo, hi = world.object_aabb(body)
     robot.command_gripper(0.135)

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..world.layout import workspace_bounds
+from ..robot.site import workspace_bounds
 from ..world.world import World
 
 TABLE_III_ROWS = {

@@ -23,7 +23,7 @@ import rerun as rr
 
 from ..behaviours import keys
 from ..geometry import apply
-from ..world.camera import project
+from ..robot.camera import project
 
 STATUS_CODE = {py_trees.common.Status.INVALID: 0, py_trees.common.Status.RUNNING: 1,
                py_trees.common.Status.SUCCESS: 2, py_trees.common.Status.FAILURE: 3}

@@ -22,8 +22,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..geometry import apply, between_planar, planar, wrap_angle
-from ..world.interface import RobotInterface
-from ..world.robot import ARM_JOINTS, BASE_JOINTS
+from ..robot.contract import RobotInterface
+from ..robot.hsr import ARM_JOINTS, BASE_JOINTS
 
 CONTROLLERS = ("ik", "ik_tuned", "cylinder")
 

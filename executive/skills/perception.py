@@ -15,8 +15,8 @@ import cv2
 import numpy as np
 
 from ..geometry import apply
-from ..world.camera import deproject
-from ..world.interface import Observation
+from ..robot.camera import deproject
+from ..robot.observation import Observation
 
 MIN_HEIGHT_M = 0.005
 MIN_AREA_PX = 25

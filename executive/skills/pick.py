@@ -9,10 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..world.hsr_model import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
-from ..world.interface import Observation, RobotInterface
-from ..world.layout import workspace_bounds
-from ..world.world import MotionTimeout
+from ..robot.contract import RobotInterface
+from ..robot.errors import MotionTimeout
+from ..robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
+from ..robot.observation import Observation
+from ..robot.site import workspace_bounds
 from . import control
 from .classify import AppearanceClassifier
 from .control import GraspPose

@@ -14,14 +14,13 @@ import torch
 from torch import nn
 
 from ..experiments.pool import map_tasks
+from ..robot.site import CLASSES, workspace_bounds
 from ..skills.classify import AppearanceClassifier, build_network, features
 from ..skills.control import LOOK
 from ..skills.perception import segment
-from ..world.interface import RobotInterface
-from ..world.layout import workspace_bounds
-from ..world.objects import CLASSES
 from ..world.reality import load_reality, reality_path
 from ..world.scene import choose_machine_shop, scatter
+from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 
 SURVEY_TILTS_DEG = (14.0, 24.0, 34.0)
@@ -43,7 +42,7 @@ def scene_samples(task: SceneTask) -> tuple[np.ndarray, np.ndarray]:
         specs = choose_machine_shop(2, rng)
         bodies = scatter(world, specs, rng)
         cls_of = {b: CLASSES.index(s.cls) for b, s in zip(bodies, specs, strict=True)}
-        robot = RobotInterface(world)
+        robot = SimulatedRobot(world)
         for tilt in SURVEY_TILTS_DEG:
             world.teleport_base((rng.uniform(-0.1, 0.5), rng.uniform(-0.3, 0.3),
                                  rng.uniform(-0.3, 0.3)))

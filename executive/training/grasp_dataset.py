@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..experiments.pool import map_tasks
+from ..robot.camera import XTION
 from ..skills.grasping.gqcnn import crops
 from ..skills.grasping.sampler import (
     DepthFrame,
@@ -28,7 +29,6 @@ from ..skills.grasping.sampler import (
     sampling_region,
 )
 from ..skills.pick import FLOOR_GRASP_TCP_M
-from ..world.camera import XTION
 from ..world.grasp_truth import robust_quality
 from ..world.heap import Heap, camera_pose, heap_objects
 from ..world.reality import load_reality, reality_path

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from .hsr_model import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
+from ..robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
 
 FINGER_WIDTH_M = 0.025
 FINGER_THICKNESS_M = 0.012

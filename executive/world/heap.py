@@ -12,7 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
-from .camera import XTION, Intrinsics, render
+from ..robot.camera import XTION, Intrinsics
+from .camera import render
 from .layout import build_floor
 from .objects import MACHINE_SHOP
 from .reality import Reality

@@ -16,35 +16,14 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-# (name, lower, upper) of every actuated joint, in the order they appear in the URDF.
-JOINT_LIMITS: dict[str, tuple[float, float]] = {
-    "base_x": (-10.0, 10.0),
-    "base_y": (-10.0, 10.0),
-    "base_yaw": (-100.0, 100.0),  # turns freely; the limit only keeps the solver bounded
-    "torso_lift": (0.0, 0.345),
-    "head_pan": (-3.84, 1.75),
-    "head_tilt": (-1.57, 0.52),
-    "arm_lift": (0.0, 0.69),
-    "arm_flex": (-2.62, 0.0),
-    "arm_roll": (-2.09, 3.84),
-    "wrist_flex": (-1.92, 1.22),
-    "wrist_roll": (-1.92, 3.67),
-    "finger_l": (0.0, 0.0675),
-    "finger_r": (0.0, 0.0675),
-    "finger_l_arc": (-0.02, 0.02),
-    "finger_r_arc": (-0.02, 0.02),
-}
-
-MAX_THROW_M = 0.135
-"""Largest distance between the jaws: each finger opens 67.5 mm from the centre."""
-
-BASE_RADIUS_M = 0.215
-ARM_LIFT_ORIGIN_Z_M = 0.340
-ARM_FLEX_OFFSET_M = (0.141, 0.078)
-UPPER_ARM_M = 0.345
-FINGER_LENGTH_M = 0.09
-TCP_FROM_PALM_M = 0.085
-"""The grasp point: between the finger pads, 5 mm above the finger tips."""
+from ..robot.hsr import (
+    ARM_FLEX_OFFSET_M,
+    ARM_LIFT_ORIGIN_Z_M,
+    BASE_RADIUS_M,
+    FINGER_LENGTH_M,
+    JOINT_LIMITS,
+    TCP_FROM_PALM_M,
+)
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,5 @@
-"""The workspace: a 1.2 m x 1.2 m floor area in front of the robot and five class bins behind.
-
-Frame: the world origin is the robot's start, x forward, y to the left, z up.
-"""
+"""The workspace built in pybullet: a 1.2 m x 1.2 m floor area in front of the robot and five
+class bins behind, where the site map (``robot/site.py``) puts them."""
 
 from __future__ import annotations
 
@@ -10,9 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-WORKSPACE_CENTER_XY = (1.0, 0.0)
-WORKSPACE_SIZE_M = 1.2
-BIN_CLASSES = ("tool", "tube", "box", "3d_print", "scrap")
+from ..robot.site import WORKSPACE_CENTER_XY, WORKSPACE_SIZE_M, bin_centres
+
 BIN_COLOURS = {
     "tool": (0.8, 0.1, 0.1, 1), "tube": (0.1, 0.3, 0.8, 1), "box": (0.6, 0.45, 0.25, 1),
     "3d_print": (0.9, 0.2, 0.8, 1), "scrap": (0.35, 0.35, 0.35, 1),
@@ -37,13 +34,6 @@ class Bin:
         return abs(dx) < half and abs(dy) < half and position[2] < BIN_HEIGHT_M + 0.02
 
 
-def workspace_bounds() -> tuple[tuple[float, float], tuple[float, float]]:
-    """Return ((x_min, x_max), (y_min, y_max)) of the workspace on the floor."""
-    cx, cy = WORKSPACE_CENTER_XY
-    h = WORKSPACE_SIZE_M / 2
-    return (cx - h, cx + h), (cy - h, cy + h)
-
-
 def build_floor(client: int) -> int:
     """Add the floor plane and the workspace's marked area; return the floor's body id."""
     plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
@@ -56,12 +46,6 @@ def build_floor(client: int) -> int:
                                rgbaColor=(0.75, 0.75, 0.72, 1), physicsClientId=client)
     p.createMultiBody(0, -1, mark, (*WORKSPACE_CENTER_XY, 0.0006), physicsClientId=client)
     return floor
-
-
-def bin_centres() -> dict[str, tuple[float, float]]:
-    """Return the floor position of each class's bin: a row behind the robot's start (the map
-    the robot is given)."""
-    return {cls: (-0.75, (i - 2) * 0.45) for i, cls in enumerate(BIN_CLASSES)}
 
 
 def build_bins(client: int) -> tuple[Bin, ...]:

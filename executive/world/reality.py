@@ -20,7 +20,7 @@ import numpy as np
 
 from ..configfile import ConfigError, Node, Problem, expect_mapping, expect_number, load
 from ..configfile import unknown_keys as _unknown_keys
-from .camera import Intrinsics
+from ..robot.camera import Intrinsics
 from .effects import BUILTIN, Effect, ObjectPhysics
 
 

@@ -13,13 +13,12 @@ import pybullet as p
 from scipy.spatial.transform import Rotation
 
 from ..geometry import transform
-from .hsr_model import JOINT_LIMITS, write_hsr_urdf
-
-BASE_JOINTS = ("base_x", "base_y", "base_yaw")
-ARM_JOINTS = ("arm_lift", "arm_flex", "arm_roll", "wrist_flex", "wrist_roll")
-HEAD_JOINTS = ("head_pan", "head_tilt")
-FINGER_JOINTS = ("finger_l", "finger_r")
-ARC_JOINTS = ("finger_l_arc", "finger_r_arc")
+from ..robot.hsr import (
+    BASE_JOINTS,
+    FINGER_JOINTS,
+    JOINT_LIMITS,
+)
+from .hsr_model import write_hsr_urdf
 
 MAX_VELOCITY = {
     "base_x": 0.3, "base_y": 0.3, "base_yaw": 0.6, "torso_lift": 0.075,

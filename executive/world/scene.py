@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .layout import workspace_bounds
-from .objects import CLASSES, MACHINE_SHOP, ObjectSpec
+from ..robot.site import CLASSES, workspace_bounds
+from .objects import MACHINE_SHOP, ObjectSpec
 from .world import World
 
 MARGIN_M = 0.12

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import pybullet as p
 
-CLASSES = ("tool", "tube", "box", "3d_print", "scrap")
-"""The machine-shop classes; held here because ObjectSpec checks ``cls`` against them."""
+from ..robot.site import CLASSES
+
 SHAPES = ("box", "cylinder", "sphere")
 MAX_PARTS = 16
 """pybullet keeps only the first 16 shapes of a compound (silently), so no object has more."""

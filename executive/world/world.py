@@ -13,15 +13,17 @@ import numpy as np
 import pybullet as p
 
 from ..geometry import compose_planar, planar
+from ..robot.camera import XTION, Intrinsics
+from ..robot.errors import DeadlineExceeded, MotionTimeout
+from ..robot.hsr import ARC_JOINTS, BASE_JOINTS, FINGER_JOINTS, JOINT_LIMITS
+from ..robot.tracker import BaseTracker
 from . import objects as catalogue
-from .camera import XTION, Frame, Intrinsics, render
+from .camera import Frame, render
 from .effects import ObjectPhysics
 from .faults import BASE_ERROR_M, MISS_RAISE_M, SLIPPERY_FRICTION, STALL_S, WorldFaults
-from .hsr_model import JOINT_LIMITS
 from .layout import Bin, build_bins, build_floor
 from .reality import NOMINAL, Reality
-from .robot import ARC_JOINTS, BASE_JOINTS, FINGER_JOINTS, MAX_ACCELERATION, MAX_VELOCITY, Robot
-from .tracker import BaseTracker
+from .robot import MAX_ACCELERATION, MAX_VELOCITY, Robot
 
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
@@ -43,14 +45,6 @@ light object that the first pad meets then slides along the floor to the other i
 tipping over (a 2 cm cube, jaws square to it: held 9 of 10 slow closes, 2 of 10 fast)."""
 T_LINK_OPTICAL = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
 """The camera link has x forward and z up; the optical frame has z forward and y down."""
-
-
-class MotionTimeout(RuntimeError):
-    """A commanded motion did not reach its target in the time allowed."""
-
-
-class DeadlineExceeded(RuntimeError):
-    """The robot's clock passed the deadline set for the current stage."""
 
 
 def minimum_jerk(tau: np.ndarray | float) -> np.ndarray | float:

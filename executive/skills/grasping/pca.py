@@ -11,8 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ...world.hsr_model import MAX_THROW_M
-from ...world.interface import Observation
+from ...robot.hsr import MAX_THROW_M
+from ...robot.observation import Observation
 from ..control import GraspPose
 from ..perception import Detection
 from .planner import MIN_TCP_HEIGHT_M, GraspCandidate, NoGrasp, filter_excluded, opening_for

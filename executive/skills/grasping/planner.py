@@ -8,8 +8,8 @@ from typing import Protocol
 
 import numpy as np
 
-from ...world.hsr_model import MAX_THROW_M
-from ...world.interface import Observation
+from ...robot.hsr import MAX_THROW_M
+from ...robot.observation import Observation
 from ..control import GraspPose
 from ..perception import Detection
 

@@ -15,8 +15,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ...world.camera import Intrinsics, project
-from ...world.hsr_model import MAX_THROW_M
+from ...robot.camera import Intrinsics, project
+from ...robot.hsr import MAX_THROW_M
 from .planner import GraspCandidate
 from .sampler import DepthFrame, fill_holes, image_grasps
 

@@ -23,8 +23,8 @@ import cv2
 import numpy as np
 
 from ...geometry import apply
-from ...world.camera import Intrinsics, deproject_at, project
-from ...world.hsr_model import MAX_THROW_M
+from ...robot.camera import Intrinsics, deproject_at, project
+from ...robot.hsr import MAX_THROW_M
 from ..control import GraspPose
 from .planner import MIN_TCP_HEIGHT_M
 

@@ -25,7 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..camera import Intrinsics
+from ...robot.camera import Intrinsics
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..camera import Intrinsics
+from ...robot.camera import Intrinsics
 from .base import Effect
 
 

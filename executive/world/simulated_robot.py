@@ -1,4 +1,5 @@
-"""What a real HSR can observe and command: the only door from skills into the world.
+"""The simulated HSR behind the robot contract (``robot/contract.py``): the only door from
+skills into the world.
 
 Readings come from the robot's own sensors and estimates (camera frames without ground-truth
 segmentation, joint encoders, the base pose its tracker believes); commands go through the
@@ -8,29 +9,20 @@ reality in force. Nothing here reveals true poses or which effects act.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..geometry import planar
-from .camera import Frame, Intrinsics
-from .robot import BASE_JOINTS, forward_kinematics
+from ..robot.hsr import BASE_JOINTS
+from ..robot.observation import Observation
+from .camera import Frame
+from .robot import forward_kinematics
 from .world import World
 
 
-@dataclass(frozen=True)
-class Observation:
-    """An RGB-D frame as the sensor reports it, with the camera pose the robot believes."""
-
-    rgb: np.ndarray
-    depth_m: np.ndarray
-    intrinsics: Intrinsics
-    T_world_camera: np.ndarray
-    time_s: float
-
-
-class RobotInterface:
-    """The robot as its software sees it: sensors, estimates and commands."""
+class SimulatedRobot:
+    """The simulated HSR as its software sees it: sensors, estimates and commands
+    (implements ``robot.RobotInterface``)."""
 
     def __init__(self, world: World) -> None:
         self._world = world
