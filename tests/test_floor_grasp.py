@@ -6,11 +6,13 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from executive.skills import control, pick
+from executive.skills import control
 from executive.skills.control import GraspPose
 from executive.skills.failures import SkillFailure
 from executive.skills.grasping import GraspCandidate
-from executive.world.objects import by_id
+from executive.skills.stages.grasp import TIPS_BELOW_TCP_M, TOUCH_FORCE_N, grasp
+from executive.skills.stages.verify import verify_lift
+from executive.world.catalogue.objects import by_id
 from executive.world.reality import load_reality, reality_path
 from executive.world.simulated_robot import SimulatedRobot
 from executive.world.world import World
@@ -36,10 +38,10 @@ def hand_over_floor(seed: int) -> tuple[World, SimulatedRobot, dict[str, float]]
 def test_a_guarded_descent_stops_with_the_tips_on_the_floor_whatever_the_lift_error(seed):
     world, robot, above = hand_over_floor(seed)
     with world:
-        floor_lift = control.cylinder_lift(robot, pick.TIPS_BELOW_TCP_M)
+        floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
         touched = robot.move_joints({**above, "arm_lift": floor_lift - 0.015},
-                                    stop_force_n=pick.TOUCH_FORCE_N)
-        assert touched and robot.contact_force() > pick.TOUCH_FORCE_N
+                                    stop_force_n=TOUCH_FORCE_N)
+        assert touched and robot.contact_force() > TOUCH_FORCE_N
         assert abs(tip_height(world)) < 0.0015
         # The encoders, which carry the lift's error, put the tips within it of the floor.
         assert abs(robot.joints()["arm_lift"] - floor_lift) < 0.008
@@ -57,9 +59,9 @@ def test_following_the_floor_keeps_the_tips_on_it_as_the_arc_lifts_them():
     for follow in (False, True):
         world, robot, above = hand_over_floor(0)
         with world:
-            floor_lift = control.cylinder_lift(robot, pick.TIPS_BELOW_TCP_M)
+            floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
             robot.move_joints({**above, "arm_lift": floor_lift - 0.015},
-                              stop_force_n=pick.TOUCH_FORCE_N)
+                              stop_force_n=TOUCH_FORCE_N)
             robot.command_gripper(0.008, follow_surface=follow)
             heights[follow] = tip_height(world)
             assert robot.gripper_width() == pytest.approx(0.008, abs=0.002)
@@ -83,8 +85,8 @@ def rod_trial(seed: int, z: float, spec_id: str = "l3_thin_rod"):
 def test_an_8_mm_rod_is_picked_from_the_floor(seed):
     world, body, robot, candidate = rod_trial(seed, 0.011)
     with world:
-        width = pick.grasp(robot, candidate)
-        pick.verify_lift(robot, width)
+        width = grasp(robot, candidate)
+        verify_lift(robot, width)
         assert body in world.held_objects()
 
 
@@ -94,7 +96,7 @@ def test_tips_that_touch_down_on_the_object_are_a_collision():
     world, body, robot, candidate = rod_trial(0, 0.011, "l3_heavy_block")
     with world:
         with pytest.raises(SkillFailure) as failure:
-            pick.grasp(robot, GraspCandidate(GraspPose(0.7, 0.0, 0.011, 0.0), 0.05, 1.0, "t"))
+            grasp(robot, GraspCandidate(GraspPose(0.7, 0.0, 0.011, 0.0), 0.05, 1.0, "t"))
         assert failure.value.kind == "grasp.collision"
         assert "on the object" in str(failure.value)
 
@@ -105,5 +107,5 @@ def test_a_low_grasp_goes_to_the_floor_only_on_an_object_seen_low(seen_height, f
     # meet the skirt; seen as 24 mm tall it keeps its planned height.
     world, body, robot, candidate = rod_trial(0, 0.0116, "knob_1")
     with world:
-        pick.grasp(robot, candidate, object_height_m=seen_height)
+        grasp(robot, candidate, object_height_m=seen_height)
         assert (tip_height(world) < 0.0015) == from_floor

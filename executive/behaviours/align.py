@@ -3,8 +3,8 @@ from close, and refine the grasp on the close view."""
 
 from __future__ import annotations
 
-from ..skills import pick
 from ..skills.failures import SkillFailure
+from ..skills.stages.align import align
 from . import keys
 from .stage import Stage
 
@@ -24,7 +24,7 @@ class AlignCylinder(Stage):
         if self.take_injected("control.ik_fail"):
             raise SkillFailure("control.ik_fail", "no joint solution reaches the grasp "
                                "(injected fault)")
-        refined, close = pick.align(ctx.robot, self.bb.get(keys.CANDIDATE),
+        refined, close = align(ctx.robot, self.bb.get(keys.CANDIDATE),
                                     self.bb.get(keys.TARGET), ctx.planner, ctx.classifier,
                                     ctx.rng, self.bb.get(keys.EXCLUDED))
         self.bb.set(keys.CANDIDATE, refined)

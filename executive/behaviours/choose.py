@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..skills import pick
+from ..skills.stages.choose import choose_nearest
 from . import keys
 from .stage import Stage
 
@@ -22,7 +22,7 @@ class ChooseNearest(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        target = pick.choose_nearest(self.bb.get(keys.SCENE), ctx.robot)
+        target = choose_nearest(self.bb.get(keys.SCENE), ctx.robot)
         previous = self.bb.get(keys.TARGET) if self.bb.exists(keys.TARGET) else None
         same = previous is not None and float(
             np.hypot(*(previous.centroid[:2] - target.centroid[:2]))) < SAME_OBJECT_M

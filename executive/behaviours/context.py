@@ -11,9 +11,9 @@ import numpy as np
 from ..faults import FaultInjector
 from ..recovery import RecoveryMachine
 from ..robot.contract import RobotInterface
-from ..skills import pick
 from ..skills.classify import AppearanceClassifier
 from ..skills.grasping import GraspPlanner
+from ..skills.stages.home import release_and_retreat
 from ..world.faults import WorldFaults
 
 
@@ -23,7 +23,7 @@ class MissionContext:
 
     def __post_init__(self) -> None:
         if self.retreat is None:
-            self.retreat = lambda back_off_m: pick.release_and_retreat(self.robot, back_off_m)
+            self.retreat = lambda back_off_m: release_and_retreat(self.robot, back_off_m)
 
     robot: RobotInterface
     classifier: AppearanceClassifier
@@ -41,6 +41,6 @@ class MissionContext:
     """How many times each stage has run on each object (by object index)."""
     set_deadline: Callable[[float | None], None] = lambda t: None
     retreat: Callable[[float], None] | None = None
-    """Release, back off by the given distance and go home; defaults to the pick skill's."""
+    """Release, back off by the given distance and go home; defaults to the return stage's retreat."""
     busy_s: float = 0.0
     """Wall seconds spent inside stages and recoveries (the rest of a tick is the tree's)."""

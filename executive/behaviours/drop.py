@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..skills import pick
+from ..skills.stages.drop import drop
 from .stage import Stage
 
 
@@ -14,7 +14,7 @@ class Drop(Stage):
     table_row = "drop"
 
     def run(self) -> dict:
-        return {"width_m": pick.drop(self.context.robot)}
+        return {"width_m": drop(self.context.robot)}
 
     def describe(self, outputs: dict) -> str:
         return "released into the bin"

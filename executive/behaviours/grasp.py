@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..skills import pick
+from ..skills.stages.grasp import grasp, grasp_whole_body
 from . import keys
 from .stage import Stage
 
@@ -19,9 +19,9 @@ class Grasp(Stage):
         ctx = self.context
         candidate = self.bb.get(keys.CANDIDATE)
         if ctx.controller == "cylinder":
-            width = pick.grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
+            width = grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
         else:
-            width = pick.grasp_whole_body(ctx.robot, candidate, ctx.controller)
+            width = grasp_whole_body(ctx.robot, candidate, ctx.controller)
         self.bb.set(keys.HELD_WIDTH, width)
         return {"width_m": width}
 

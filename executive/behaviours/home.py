@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..skills import pick
+from ..skills.stages.home import return_home
 from . import keys
 from .stage import Stage
 
@@ -16,7 +16,7 @@ class ReturnHome(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        pick.return_home(ctx.robot)
+        return_home(ctx.robot)
         ctx.recovery.object_placed()
         self.bb.set(keys.OBJECT, self.bb.get(keys.OBJECT) + 1)
         self.bb.set(keys.ATTEMPT, 1)

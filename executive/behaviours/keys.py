@@ -7,7 +7,7 @@ from py_trees.common import Access
 
 NAMESPACE = "/declutter"
 
-SCENE = "scene"              # pick.Scene from the last survey
+SCENE = "scene"              # Scene from the last survey
 TARGET = "target"            # the chosen Detection
 CANDIDATE = "candidate"      # the GraspCandidate to execute
 CANDIDATES = "candidates"    # every candidate the planner ranked, best first

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..skills import pick
+from ..skills.stages.plan import plan_all
 from . import keys
 from .stage import Stage
 
@@ -17,7 +17,7 @@ class PlanGrasp(Stage):
     def run(self) -> dict:
         ctx = self.context
         scene = self.bb.get(keys.SCENE)
-        ranked = pick.plan_all(ctx.planner, self.bb.get(keys.TARGET), scene.observation,
+        ranked = plan_all(ctx.planner, self.bb.get(keys.TARGET), scene.observation,
                                self.bb.get(keys.EXCLUDED))
         candidate = ranked[0]
         self.bb.set(keys.CANDIDATES, ranked)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..skills import pick
+from ..skills.stages.transport import bin_for, transport
 from . import keys
 from .stage import Stage
 
@@ -17,7 +17,7 @@ class Transport(Stage):
     def run(self) -> dict:
         ctx = self.context
         label = self.bb.get(keys.TARGET).label
-        width = pick.transport(ctx.robot, pick.bin_for(label, ctx.bins),
+        width = transport(ctx.robot, bin_for(label, ctx.bins),
                                self.bb.get(keys.HELD_WIDTH))
         return {"bin": label, "width_m": width}
 

@@ -19,13 +19,18 @@ import numpy as np
 
 from ..robot.errors import MotionTimeout
 from ..robot.observation import Observation
-from ..skills import pick
 from ..skills.classify import AppearanceClassifier
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate, GraspPlanner, planner_named
 from ..skills.perception import Detection
-from ..world.objects import BENCHMARK
+from ..skills.stages.align import align
+from ..skills.stages.choose import choose_nearest
+from ..skills.stages.grasp import grasp as grasp_object
+from ..skills.stages.perceive import look
+from ..skills.stages.plan import plan
+from ..skills.stages.verify import verify_lift
+from ..world.catalogue.objects import BENCHMARK
 from ..world.reality import load_reality, reality_path
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
@@ -91,13 +96,13 @@ def run_trial(trial: GraspTrial) -> dict:
         robot = SimulatedRobot(world)
         grasp: GraspCandidate | None = None
         try:
-            scene = pick.look(robot, classifier, rng)
-            target = pick.choose_nearest(scene, robot)
-            first = pick.plan(planner, target, scene.observation)
-            grasp, _ = pick.align(robot, first, target, planner, classifier, rng,
+            scene = look(robot, classifier, rng)
+            target = choose_nearest(scene, robot)
+            first = plan(planner, target, scene.observation)
+            grasp, _ = align(robot, first, target, planner, classifier, rng,
                                   check_class=False)
-            held = pick.grasp(robot, grasp, target.height_m)
-            pick.verify_lift(robot, held)
+            held = grasp_object(robot, grasp, target.height_m)
+            verify_lift(robot, held)
             outcome["result"] = "success" if body in world.held_objects() else "not_held"
         except SkillFailure as failure:
             outcome["result"] = failure.kind

@@ -1,8 +1,8 @@
 """How well the ray-cast labels agree with full pybullet grasp trials, on held-out heaps.
 
 Each task drops a heap (seeds the training data never uses), samples Dex-Net MM grasps on a
-tilted view, labels them with ``world.grasp_truth`` and then tries each one for real: the heap
-is rebuilt in front of the HSR in a nominal world (no motion error, so the grasp is executed
+tilted view, labels them with ``world.oracle.grasp_truth`` and then tries each one for real: the
+heap is rebuilt in front of the HSR in a nominal world (no motion error, so the grasp is executed
 where it was planned), the base stands the graspable cylinder over the grasp, and the robot
 descends, closes, lifts 30 cm and holds 5 s, as in the grasp experiment.
 """
@@ -17,13 +17,15 @@ import numpy as np
 from ..robot.camera import XTION
 from ..robot.errors import MotionTimeout
 from ..robot.hsr import MAX_THROW_M
-from ..skills import control, pick
+from ..skills import control
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate
 from ..skills.grasping.sampler import DepthFrame, HeightOffsetSampler, fill_holes, sampling_region
-from ..world.grasp_truth import REASONS, judge, robust_quality
-from ..world.heap import Heap, camera_pose, heap_objects
+from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
+from ..skills.stages.verify import verify_lift
+from ..world.oracle.grasp_truth import REASONS, judge, robust_quality
+from ..world.oracle.heap import Heap, camera_pose, heap_objects
 from ..world.reality import NOMINAL, load_reality, reality_path
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
@@ -61,8 +63,8 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
         robot.move_joints({**control.CYLINDER_POSTURE, "arm_lift": 0.5,
                            "wrist_roll": control.jaw_roll(target.theta, 0.0)})
         try:
-            held = pick.grasp(robot, GraspCandidate(target, MAX_THROW_M, 1.0, "trial"))
-            pick.verify_lift(robot, held)
+            held = grasp(robot, GraspCandidate(target, MAX_THROW_M, 1.0, "trial"))
+            verify_lift(robot, held)
         except SkillFailure as failure:
             return failure.kind
         except MotionTimeout:
@@ -87,9 +89,9 @@ def heap_agreement(task: AgreementTask) -> list[dict]:
         if not grasps:
             return rows
         array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
-        verdict = judge(heap.client, array, com, mass, floor_grasp_tcp_m=pick.FLOOR_GRASP_TCP_M)
+        verdict = judge(heap.client, array, com, mass, floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
         robust = robust_quality(heap.client, array, com, mass, rng, 0.0025,
-                                floor_grasp_tcp_m=pick.FLOOR_GRASP_TCP_M)
+                                floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
         for n, g in enumerate(grasps):
             rows.append({"seed": task.seed, "grasp": [g.x, g.y, g.z, g.theta],
                          "ray_cast": REASONS[int(verdict.reason[n])],

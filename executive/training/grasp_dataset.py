@@ -3,7 +3,7 @@
 Each task drops 3-10 objects from 15 cm, renders ``views`` depth images from random cameras
 (the policy's elevation range, 0.75-1.25 m away, Xtion intrinsics and the ``hsr`` reality's
 depth noise), samples grasps with the policy's sampler and labels each by its robust success
-rate on the true geometry (``world.grasp_truth``). Grasps are sampled near objects, as the
+rate on the true geometry (``world.oracle.grasp_truth``). Grasps are sampled near objects, as the
 planner samples inside a detection's mask. A grasp becomes its 32 x 32 crop, its depth
 and its label. Tasks are independent: ``generate`` maps them over a process pool or a Ray
 cluster and writes one ``.npz`` shard per scene.
@@ -28,9 +28,9 @@ from ..skills.grasping.sampler import (
     sampler_for,
     sampling_region,
 )
-from ..skills.pick import FLOOR_GRASP_TCP_M
-from ..world.grasp_truth import robust_quality
-from ..world.heap import Heap, camera_pose, heap_objects
+from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
+from ..world.oracle.grasp_truth import robust_quality
+from ..world.oracle.heap import Heap, camera_pose, heap_objects
 from ..world.reality import load_reality, reality_path
 
 

@@ -1,0 +1,53 @@
+"""Align graspable cylinder: stand the cylinder over the grasp, look again from close and
+refine the grasp on the close view."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ...robot.contract import RobotInterface
+from .. import control
+from ..classify import AppearanceClassifier
+from ..control import GraspPose
+from ..failures import SkillFailure
+from ..grasping import GraspCandidate, GraspPlanner
+from ..perception import Detection, nearest
+from .perceive import look
+from .plan import plan
+
+RELOCATE_TOLERANCE_M = 0.06
+"""The close view must find the object this near where the survey saw it."""
+
+
+def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,
+          planner: GraspPlanner, classifier: AppearanceClassifier, rng: np.random.Generator,
+          exclude: Sequence[GraspPose] = (), check_class: bool = True
+          ) -> tuple[GraspCandidate, Detection]:
+    """Stand the graspable cylinder over the grasp, look again from close and refine it.
+
+    Returns the refined grasp and the close-up detection. Raises SkillFailure
+    control.base_error when the object is not near where it should be after the move,
+    perceive.misclassify when the close view disagrees with the first class (if
+    ``check_class``), and
+    control.ik_fail when the grasp height is outside the arm lift's range.
+    """
+    robot.move_joints(control.LOOK)
+    control.align_cylinder(robot, candidate.pose.position[:2])
+    scene = look(robot, classifier, rng, tilt_deg=14.0)
+    close = nearest(list(scene.detections), candidate.pose.position[:2])
+    offset = float(np.hypot(*(close.centroid[:2] - detection.centroid[:2])))
+    if offset > RELOCATE_TOLERANCE_M:
+        raise SkillFailure("control.base_error", f"after the base move the object is "
+                           f"{offset * 1e3:.0f} mm from where it was seen")
+    if check_class and close.label != detection.label:
+        raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
+                           f"({close.confidence:.0%}), first view said {detection.label}")
+    refined = plan(planner, close, scene.observation, exclude)
+    lift = control.cylinder_lift(robot, refined.pose.z)
+    if not 0.0 <= lift <= 0.69:
+        raise SkillFailure("control.ik_fail", f"grasp height {refined.pose.z * 1e3:.0f} mm "
+                           f"needs arm lift {lift:.3f} m, outside [0, 0.69]")
+    control.align_cylinder(robot, refined.pose.position[:2])
+    return refined, close

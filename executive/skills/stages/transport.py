@@ -1,0 +1,44 @@
+"""Transport: carry the held object over the bin of its class."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...robot.contract import RobotInterface
+from .. import control
+from ..failures import SkillFailure
+from .verify import lost_hold
+
+BIN_LANE_M = 0.6
+"""The base drives to this far in front of a bin's centre before stepping up to it."""
+
+
+def bin_for(label: str, bins: dict[str, tuple[float, float]]) -> np.ndarray:
+    """Return the centre of the bin for class ``label``."""
+    return np.asarray(bins[label], dtype=float)
+
+
+def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float) -> float:
+    """Carry the held object over ``bin_xy``; return the jaw width on arrival.
+
+    The base drives along the lane in front of the bins, then up to the bin facing it, so it
+    never cuts a corner through a neighbouring bin. Raises SkillFailure transport.drop when the
+    jaws have closed on nothing on the way.
+    """
+    # Carry in the cylinder posture, whatever posture a whole-body grasp left the arm in, so
+    # that aligning the cylinder over the bin puts the object over it.
+    q = robot.joints()
+    carry = {"arm_lift": control.CARRY_LIFT_M}
+    if any(abs(q[j] - v) > 1e-3 for j, v in control.CYLINDER_POSTURE.items()):
+        carry.update(control.CYLINDER_POSTURE, wrist_roll=q["wrist_roll"])
+    robot.move_joints(carry)
+    lane = np.array([bin_xy[0] + BIN_LANE_M, bin_xy[1], np.pi])
+    width = robot.gripper_width()
+    for leg in (lambda: control.go_to(robot, lane),
+                lambda: control.align_cylinder(robot, bin_xy)):
+        leg()
+        width = robot.gripper_width()
+        if lost_hold(width, held_width_m):
+            raise SkillFailure("transport.drop", f"jaws closed from {held_width_m * 1e3:.0f} "
+                               f"to {width * 1e3:.0f} mm on the way to the bin: the object fell")
+    return width

@@ -1,0 +1,37 @@
+"""Verify lift: the paper's success test, lift and hold with the object still between the jaws."""
+
+from __future__ import annotations
+
+from ...robot.contract import RobotInterface
+from .. import control
+from ..failures import SkillFailure
+from .grasp import EMPTY_JAWS_M
+
+LOST_GRIP_M = 0.010
+"""Jaws that close this far past their grip have nothing left between them."""
+LIFT_CHECK_M = 0.30
+"""The success test lifts the object this high (Dex-Net MM Sect. V-A)"""
+HOLD_CHECK_S = 5.0
+"""... and holds it this long."""
+
+
+def lost_hold(width_m: float, held_width_m: float) -> bool:
+    """Return True when the jaws have closed past the width they gripped at: the object is
+    gone (the jaws hold a target just inside the contact width)."""
+    return width_m < held_width_m - LOST_GRIP_M or width_m < EMPTY_JAWS_M
+
+
+def verify_lift(robot: RobotInterface, held_width_m: float) -> float:
+    """Lift 30 cm and hold 5 s (the paper's success test); return the jaw width after.
+
+    Raises SkillFailure grasp.slip when the jaws have closed past their grip: the object
+    slipped out during the lift or the hold.
+    """
+    control.lift(robot, LIFT_CHECK_M)
+    robot.wait(HOLD_CHECK_S)
+    width = robot.gripper_width()
+    if lost_hold(width, held_width_m):
+        raise SkillFailure("grasp.slip", f"jaws closed from {held_width_m * 1e3:.0f} to "
+                           f"{width * 1e3:.0f} mm during the {HOLD_CHECK_S:.0f} s hold: the "
+                           "object slipped out")
+    return width
