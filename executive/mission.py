@@ -23,8 +23,8 @@ from .configfile import (
 )
 from .faults import STAGES, FaultSpec, check_fault
 from .recovery import ACTIONS, DEFAULT_TABLE, Rung
-from .skills.control import CONTROLLERS
-from .skills.grasping.planner import POLICIES
+from .skills.control import CONTROLLERS, Controller
+from .skills.grasping.policies import POLICIES, PolicySpec
 from .world.reality import reality_path
 
 OBJECT_SETS = ("machine_shop", "benchmark")
@@ -65,8 +65,8 @@ class Mission:
     name: str
     path: str
     world: WorldSpec = WorldSpec()
-    controller: str = "cylinder"
-    policy: str = "pca"
+    controller: Controller = CONTROLLERS["cylinder"]
+    policy: PolicySpec = POLICIES["pca"]
     classifier: str | None = None
     recovery: RecoverySpec = RecoverySpec()
     faults: tuple[FaultSpec, ...] = ()
@@ -148,7 +148,7 @@ def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
 
 
 def _object_id(r: _Reader, node: Node) -> str | None:
-    from .world.objects import by_id
+    from .world.catalogue.objects import by_id
 
     try:
         return by_id(str(node.value)).id
@@ -227,8 +227,9 @@ def load_mission(path: str | Path) -> Mission:
         name=r.text(f.get("name"), Path(path).stem) or Path(path).stem,
         path=str(path),
         world=_world(r, f.get("world"), base),
-        controller=r.choice(robot.get("controller"), "cylinder", CONTROLLERS, "controller"),
-        policy=r.choice(grasp.get("policy"), "pca", POLICIES, "grasp policy"),
+        controller=CONTROLLERS[r.choice(robot.get("controller"), "cylinder", CONTROLLERS,
+                                        "controller")],
+        policy=POLICIES[r.choice(grasp.get("policy"), "pca", POLICIES, "grasp policy")],
         classifier=r.text(perception.get("classifier"), None),
         recovery=_recovery(r, f.get("recovery")),
         faults=tuple(r.items(f.get("faults"), lambda n: _fault(r, n))),

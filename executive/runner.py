@@ -25,10 +25,9 @@ from .record.trial_log import TrialLog
 from .recovery import RecoveryMachine
 from .robot.site import bin_centres
 from .skills.classify import CLASSIFIER_PATH, AppearanceClassifier
-from .skills.grasping import planner_named
-from .world.objects import BENCHMARK, by_id
+from .world.catalogue.objects import BENCHMARK, by_id
+from .world.catalogue.scene import choose_machine_shop, scatter
 from .world.reality import load_reality
-from .world.scene import choose_machine_shop, scatter
 from .world.simulated_robot import SimulatedRobot
 from .world.world import World
 
@@ -86,8 +85,8 @@ def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionR
     rng = np.random.default_rng(seed)
     bodies = build_scene(world, mission, rng)
     log = TrialLog(options.log_path, {"mission": mission.name, "seed": seed,
-                                      "objects": len(bodies), "policy": mission.policy,
-                                      "controller": mission.controller})
+                                      "objects": len(bodies), "policy": mission.policy.name,
+                                      "controller": mission.controller.name})
     recorder = None
     if options.rerun_path:
         from .record.rerun_log import RerunRecorder
@@ -123,7 +122,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
             options.on_record(entry)
 
     context = MissionContext(
-        robot=robot, classifier=classifier, planner=planner_named(mission.policy, seed),
+        robot=robot, classifier=classifier, planner=mission.policy.planner(seed),
         controller=mission.controller,
         recovery=RecoveryMachine(dict(mission.recovery.table),
                                  mission.recovery.max_attempts_per_object,
@@ -165,9 +164,10 @@ def _truth(world: World, bodies: Sequence[int], reader, identities: dict[int, di
     if target is None:
         return {}
     if id(target) not in identities:
-        live = [b for b in bodies if b in world.objects]
-        nearest = min(live, key=lambda b: float(np.hypot(*(world.object_position(b)[:2]
+        truth = world.truth
+        live = [b for b in bodies if b in truth.bodies()]
+        nearest = min(live, key=lambda b: float(np.hypot(*(truth.object_position(b)[:2]
                                                            - target.centroid[:2]))))
-        spec = world.objects[nearest].spec
+        spec = truth.spec(nearest)
         identities[id(target)] = {"object": spec.id, "class": spec.cls}
     return dict(identities[id(target)])

@@ -1,18 +1,11 @@
 """The head camera: intrinsics, pose and the pixel-to-point mapping."""
 
 import numpy as np
-import pybullet as p
 import pytest
 
 from executive.geometry import apply
 from executive.robot.camera import XTION, deproject, project
 from executive.skills.control import LOOK
-
-
-def _marker(world, xyz, radius=0.01):
-    visual = p.createVisualShape(p.GEOM_SPHERE, radius=radius, rgbaColor=(1, 0, 0, 1),
-                                 physicsClientId=world.client)
-    return p.createMultiBody(0, -1, visual, xyz, physicsClientId=world.client)
 
 
 def test_the_xtion_intrinsics_are_the_published_ones():
@@ -24,7 +17,7 @@ def test_a_known_point_renders_at_the_pixel_the_intrinsics_predict(world):
     world.move_joints(LOOK)
     T_world_camera = world.camera_transform_model()
     points = np.array([[0.55, -0.1, 0.01], [0.45, 0.0, 0.01], [0.6, 0.2, 0.01]])
-    bodies = [_marker(world, point) for point in points]
+    bodies = [world.add_marker(point, 0.01, sphere=True) for point in points]
     frame = world.capture()
     predicted = project(apply(np.linalg.inv(T_world_camera), points), XTION)
     for body, pixel in zip(bodies, predicted, strict=True):

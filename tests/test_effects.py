@@ -5,6 +5,7 @@ import pytest
 
 from executive.robot.camera import XTION
 from executive.skills.control import LOOK
+from executive.world.catalogue.objects import by_id
 from executive.world.effects import (
     ArmHeightError,
     BaseMotionError,
@@ -14,7 +15,6 @@ from executive.world.effects import (
     JointError,
     ObjectPhysics,
 )
-from executive.world.objects import by_id
 from executive.world.reality import Reality
 from executive.world.world import World
 
@@ -92,7 +92,7 @@ def test_friction_scale_changes_the_spawned_objects_friction():
     assert physics.friction == pytest.approx(0.4)
     with World(seed=0, reality=Reality([FrictionScale(scale=0.5)])) as world:
         body = world.add_object(by_id("battery_box_1"), 0.8, 0.0)
-        assert world.objects[body].physics.friction == pytest.approx(
+        assert world.truth.physics(body).friction == pytest.approx(
             0.5 * by_id("battery_box_1").friction)
 
 

@@ -3,7 +3,6 @@ keeps the finger tips on the floor, and what the pick skill makes of them, in th
 (arm-lift bias and noise, jaws closing along an arc)."""
 
 import numpy as np
-import pybullet as p
 import pytest
 
 from executive.skills import control
@@ -20,8 +19,7 @@ from executive.world.world import World
 
 def tip_height(world: World) -> float:
     """The true height of the lower finger tip above the floor (pybullet pads AABBs by 1 mm)."""
-    return min(p.getAABB(world.robot.body, world.robot.links[f"finger_{s}_link"],
-                         physicsClientId=world.client)[0][2] for s in "lr") + 0.001
+    return min(world.truth.link_aabb(f"finger_{s}_link")[0][2] for s in "lr") + 0.001
 
 
 def hand_over_floor(seed: int) -> tuple[World, SimulatedRobot, dict[str, float]]:
@@ -87,7 +85,7 @@ def test_an_8_mm_rod_is_picked_from_the_floor(seed):
     with world:
         width = grasp(robot, candidate)
         verify_lift(robot, width)
-        assert body in world.held_objects()
+        assert body in world.truth.held_objects()
 
 
 def test_tips_that_touch_down_on_the_object_are_a_collision():

@@ -9,10 +9,10 @@ from executive.cli import main
 from executive.robot.camera import XTION
 from executive.skills.classify import ModelFileError
 from executive.skills.grasping.cem import CrossEntropyPolicy
-from executive.skills.grasping.dexnet import DexNetPlanner
-from executive.skills.grasping.gqcnn import CROP_PX, GQCNN, TrainedGQCNN, model_path
+from executive.skills.grasping.gqcnn import CROP_PX, GQCNN, TrainedGQCNN
+from executive.skills.grasping.policies import POLICIES, policy_named
 from executive.skills.grasping.sampler import DepthFrame, HeightOffsetSampler
-from executive.world.heap import Heap, heap_objects, look_at
+from executive.world.oracle.heap import Heap, heap_objects, look_at
 from executive.world.reality import load_reality, reality_path
 
 
@@ -63,7 +63,7 @@ def test_saved_network_loads_back_with_the_same_scores(tmp_path):
 
 @pytest.mark.parametrize("policy", ["dexnet_mm", "dexnet4"])
 def test_committed_models_load(policy):
-    trained = TrainedGQCNN.load(model_path(policy))
+    trained = TrainedGQCNN.load(POLICIES[policy].model_path)
     assert trained.info["policy"] == policy
     # Well above what guessing the commoner label scores (about 0.53 on these data).
     assert trained.info["held_out"]["accuracy"] > 0.7
@@ -71,7 +71,7 @@ def test_committed_models_load(policy):
 
 def test_cross_entropy_policy_raises_the_elite_score_over_iterations(heap_frame):
     frame, on_object = heap_frame
-    network = TrainedGQCNN.load(model_path("dexnet_mm")).network
+    network = TrainedGQCNN.load(POLICIES["dexnet_mm"].model_path).network
     policy = CrossEntropyPolicy(HeightOffsetSampler(), network)
     result = policy.plan(frame, np.random.default_rng(0), on_object)
     history = result.elite_history
@@ -80,9 +80,9 @@ def test_cross_entropy_policy_raises_the_elite_score_over_iterations(heap_frame)
     assert result.quality[0] == pytest.approx(max(result.quality))
 
 
-def test_planner_refuses_an_unknown_policy():
+def test_an_unknown_policy_is_refused_naming_the_known_ones():
     with pytest.raises(ValueError, match="dexnet_mm"):
-        DexNetPlanner("dexnet9")
+        policy_named("dexnet9")
 
 
 def _write_frame(tmp_path, frame: DepthFrame, on_object: np.ndarray):

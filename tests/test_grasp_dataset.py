@@ -7,11 +7,12 @@ import pytest
 
 from executive.cli import main
 from executive.skills.grasping.gqcnn import CROP_PX
+from executive.skills.grasping.policies import POLICIES
 from executive.training.grasp_dataset import generate, load
 
 
 def test_dataset_rows_are_crops_depths_and_robust_labels(tmp_path):
-    summary = generate("dexnet_mm", 1, tmp_path, seed=3, views=2, grasps_per_view=40)
+    summary = generate(POLICIES["dexnet_mm"], 1, tmp_path, seed=3, views=2, grasps_per_view=40)
     data = load(tmp_path)
     n = len(data["label"])
     assert n == summary["grasps"] > 0
@@ -25,8 +26,9 @@ def test_dataset_rows_are_crops_depths_and_robust_labels(tmp_path):
 
 
 def test_same_seed_gives_the_same_data_on_one_process_or_a_pool(tmp_path):
-    generate("dexnet4", 2, tmp_path / "one", seed=5, views=1, grasps_per_view=30)
-    generate("dexnet4", 2, tmp_path / "pool", seed=5, views=1, grasps_per_view=30, workers=2)
+    generate(POLICIES["dexnet4"], 2, tmp_path / "one", seed=5, views=1, grasps_per_view=30)
+    generate(POLICIES["dexnet4"], 2, tmp_path / "pool", seed=5, views=1, grasps_per_view=30,
+             workers=2)
     one, pool = load(tmp_path / "one"), load(tmp_path / "pool")
     assert np.array_equal(one["label"], pool["label"])
     assert np.array_equal(one["crops"], pool["crops"])
@@ -34,8 +36,8 @@ def test_same_seed_gives_the_same_data_on_one_process_or_a_pool(tmp_path):
 
 def test_dataset_runs_on_a_local_ray_instance(tmp_path):
     pytest.importorskip("ray")
-    generate("dexnet4", 2, tmp_path / "one", seed=5, views=1, grasps_per_view=30)
-    generate("dexnet4", 2, tmp_path / "ray", seed=5, views=1, grasps_per_view=30,
+    generate(POLICIES["dexnet4"], 2, tmp_path / "one", seed=5, views=1, grasps_per_view=30)
+    generate(POLICIES["dexnet4"], 2, tmp_path / "ray", seed=5, views=1, grasps_per_view=30,
              ray_address="local")
     assert np.array_equal(load(tmp_path / "one")["label"], load(tmp_path / "ray")["label"])
 

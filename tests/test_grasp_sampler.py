@@ -16,10 +16,10 @@ from executive.skills.grasping.sampler import (
     image_grasps,
     outline_edges,
 )
-from executive.world.grasp_truth import REASONS, judge
-from executive.world.heap import Heap, look_at
+from executive.world.catalogue.shapes import box, make_spec
+from executive.world.oracle.grasp_truth import REASONS, judge
+from executive.world.oracle.heap import Heap, look_at
 from executive.world.reality import NOMINAL
-from executive.world.shapes import box, make_spec
 
 LONG_BOX = make_spec("test_long_box", "long box", (box(0.05, 0.02, 0.03),), 0.1, 0.6,
                      (0.8, 0.2, 0.2), cls="box")
@@ -90,7 +90,7 @@ def test_height_offset_lowers_in_the_world_where_the_depth_offset_collides():
         lowered = HeightOffsetSampler(offset_m=(0.02, 0.02)).lower(frame, edges, 0, 1, rng)
         pushed = DepthOffsetSampler(offset_m=(0.04, 0.04)).lower(frame, edges, 0, 1, rng)
         com, mass = truth(heap)
-        verdicts = judge(heap.client, np.array([[g.x, g.y, g.z, g.theta]
+        verdicts = judge(heap, np.array([[g.x, g.y, g.z, g.theta]
                                                 for g in (lowered, pushed)]), com, mass)
     assert lowered.z == pytest.approx(0.02, abs=1e-6)
     # 40 mm along a ray 35 deg from vertical: 23 mm away from the camera, 33 mm down.
@@ -110,10 +110,10 @@ def test_true_labels_tell_a_good_grasp_from_a_miss_a_collision_and_two_objects()
             [0.0, 0.0, 0.02, np.pi / 2],  # jaws along y: a finger lands on the second box
             [0.0, -0.03, 0.02, 0.0],      # only the pads' edges reach the first box
         ])
-        verdicts = [REASONS[r] for r in judge(heap.client, grasps, com, mass).reason]
+        verdicts = [REASONS[r] for r in judge(heap, grasps, com, mass).reason]
         assert verdicts == ["ok", "miss", "collision", "off_pad"]
         # Centred between the boxes, open 125 mm: each jaw meets a different box.
-        pinch = judge(heap.client, np.array([[0.0, 0.035, 0.015, np.pi / 2]]), com, mass,
+        pinch = judge(heap, np.array([[0.0, 0.035, 0.015, np.pi / 2]]), com, mass,
                       opening=0.125).reason
         assert REASONS[pinch[0]] == "two_objects"
 
@@ -184,8 +184,8 @@ def test_a_grasp_planned_low_is_judged_with_its_tips_on_the_floor():
     with Heap([rod], np.random.default_rng(0), settle_s=0.2, placements=[(0, 0, 0)]) as heap:
         com, mass = truth(heap)
         across = np.array([[0.0, 0.0, 0.014, np.pi / 2]])
-        as_planned = judge(heap.client, across, com, mass, opening=0.06)
-        from_floor = judge(heap.client, across, com, mass, opening=0.06, floor_grasp_tcp_m=0.02)
+        as_planned = judge(heap, across, com, mass, opening=0.06)
+        from_floor = judge(heap, across, com, mass, opening=0.06, floor_grasp_tcp_m=0.02)
     assert REASONS[as_planned.reason[0]] == "miss"
     assert REASONS[from_floor.reason[0]] == "ok"
 

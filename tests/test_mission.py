@@ -37,7 +37,7 @@ def test_a_mission_is_read_into_typed_fields(tmp_path):
         timeouts_s: {grasp: 12}
     """))
     assert mission.world.per_class == 1 and mission.world.seed == 4
-    assert mission.controller == "ik_tuned"
+    assert mission.controller.name == "ik_tuned"
     assert mission.faults[0].name == "grasp.miss" and mission.faults[0].attempt == 1
     assert mission.recovery.table["grasp.miss"] == (Rung("skip_object", 0),)
     assert mission.recovery.max_attempts_per_object == 3

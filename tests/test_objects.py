@@ -6,8 +6,15 @@ import pybullet as p
 import pytest
 
 from executive.robot.site import CLASSES
-from executive.world.objects import BENCHMARK, MACHINE_SHOP, ObjectSpec, Part, by_id, spawn
-from executive.world.shapes import MAX_PARTS
+from executive.world.catalogue.objects import (
+    BENCHMARK,
+    MACHINE_SHOP,
+    ObjectSpec,
+    Part,
+    by_id,
+    spawn,
+)
+from executive.world.catalogue.shapes import MAX_PARTS
 
 ALL = MACHINE_SHOP + BENCHMARK
 GRIPPER_OPENING_M = 0.135

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from executive.skills.pick import survey_posture
 
 from executive.robot.observation import Observation
 from executive.robot.site import workspace_bounds
@@ -9,10 +10,9 @@ from executive.skills.classify import AppearanceClassifier, ModelFileError
 from executive.skills.grasping import PcaPlanner, filter_excluded
 from executive.skills.grasping.planner import NoGrasp
 from executive.skills.perception import fit_floor, segment
-from executive.skills.pick import survey_posture
-from executive.world.objects import by_id
+from executive.world.catalogue.objects import by_id
+from executive.world.catalogue.scene import choose_machine_shop, scatter
 from executive.world.reality import load_reality, reality_path
-from executive.world.scene import choose_machine_shop, scatter
 from executive.world.simulated_robot import SimulatedRobot
 from executive.world.world import World
 
@@ -35,7 +35,7 @@ def test_objects_on_the_floor_are_found_near_where_they_stand(scene):
     found = segment(obs, workspace_bounds(), robot.base_pose()[:2], np.random.default_rng(0))
     assert len(bodies) - 1 <= len(found) <= len(bodies)
     for detection in found:
-        distance = min(np.hypot(*(detection.centroid[:2] - world.object_position(b)[:2]))
+        distance = min(np.hypot(*(detection.centroid[:2] - world.truth.object_position(b)[:2]))
                        for b in bodies)
         assert distance < 0.05
 
@@ -84,9 +84,9 @@ def test_the_packaged_classifier_names_most_objects_right_in_a_new_scene(scene):
     right = 0
     for detection in found:
         labelled = classifier.label(detection, obs.rgb)
-        body = min(bodies, key=lambda b: np.hypot(*(world.object_position(b)[:2]
+        body = min(bodies, key=lambda b: np.hypot(*(world.truth.object_position(b)[:2]
                                                      - detection.centroid[:2])))
-        right += labelled.label == world.objects[body].spec.cls
+        right += labelled.label == world.truth.spec(body).cls
     assert right >= 0.8 * len(found)
 
 

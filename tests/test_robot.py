@@ -5,7 +5,7 @@ import pytest
 
 from executive.robot.errors import MotionTimeout
 from executive.robot.hsr import ARM_JOINTS, JOINT_LIMITS, MAX_THROW_M
-from executive.skills.control import CYLINDER_POSTURE, LOOK, GraspPose, reach
+from executive.skills.control import CONTROLLERS, CYLINDER_POSTURE, LOOK, GraspPose
 from executive.world.simulated_robot import SimulatedRobot
 
 
@@ -44,15 +44,15 @@ def test_look_posture_puts_the_optical_axis_14_degrees_from_vertical(world):
 
 def test_cylinder_posture_points_the_hand_straight_down(world):
     world.move_joints({**CYLINDER_POSTURE, "arm_lift": 0.2})
-    assert world.tcp_transform()[:3, 2] == pytest.approx([0, 0, -1], abs=1e-2)
+    assert world.truth.tcp_transform()[:3, 2] == pytest.approx([0, 0, -1], abs=1e-2)
 
 
 @pytest.mark.parametrize("controller", ["ik", "ik_tuned", "cylinder"])
 def test_each_controller_reaches_a_target_within_a_millimetre_in_the_nominal_world(
         world, controller):
     target = GraspPose(0.9, -0.2, 0.03, 0.7)
-    reach(SimulatedRobot(world), controller, target)
-    T = world.tcp_transform()
+    CONTROLLERS[controller].reach(SimulatedRobot(world), target)
+    T = world.truth.tcp_transform()
     assert np.linalg.norm(T[:2, 3] - target.position[:2]) < 1.5e-3
     assert T[2, 3] == pytest.approx(target.z, abs=3e-3)
     jaw_axis = T[:2, 1]

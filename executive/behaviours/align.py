@@ -19,8 +19,9 @@ class AlignCylinder(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        if ctx.controller != "cylinder":
-            return {"skipped": f"the {ctx.controller} controller reaches with the whole body"}
+        if ctx.controller.whole_body:
+            return {"skipped": f"the {ctx.controller.name} controller reaches with the whole "
+                               "body"}
         if self.take_injected("control.ik_fail"):
             raise SkillFailure("control.ik_fail", "no joint solution reaches the grasp "
                                "(injected fault)")

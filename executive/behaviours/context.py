@@ -12,6 +12,7 @@ from ..faults import FaultInjector
 from ..recovery import RecoveryMachine
 from ..robot.contract import RobotInterface
 from ..skills.classify import AppearanceClassifier
+from ..skills.control import Controller
 from ..skills.grasping import GraspPlanner
 from ..skills.stages.home import release_and_retreat
 from ..world.faults import WorldFaults
@@ -28,7 +29,7 @@ class MissionContext:
     robot: RobotInterface
     classifier: AppearanceClassifier
     planner: GraspPlanner
-    controller: str
+    controller: Controller
     recovery: RecoveryMachine
     injector: FaultInjector
     world_faults: WorldFaults
@@ -41,6 +42,6 @@ class MissionContext:
     """How many times each stage has run on each object (by object index)."""
     set_deadline: Callable[[float | None], None] = lambda t: None
     retreat: Callable[[float], None] | None = None
-    """Release, back off by the given distance and go home; defaults to the return stage's retreat."""
+    """Release, back off by the given distance and go home; by default the return stage's."""
     busy_s: float = 0.0
     """Wall seconds spent inside stages and recoveries (the rest of a tick is the tree's)."""

@@ -18,10 +18,10 @@ class Grasp(Stage):
     def run(self) -> dict:
         ctx = self.context
         candidate = self.bb.get(keys.CANDIDATE)
-        if ctx.controller == "cylinder":
-            width = grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
-        else:
+        if ctx.controller.whole_body:
             width = grasp_whole_body(ctx.robot, candidate, ctx.controller)
+        else:
+            width = grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
         self.bb.set(keys.HELD_WIDTH, width)
         return {"width_m": width}
 

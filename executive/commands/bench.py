@@ -44,18 +44,18 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     """Run the paper's grasp experiment; print success per policy and level beside Fig. 6."""
     from ..experiments.grasp_bench import grasp_bench
     from ..skills.classify import ModelFileError
-    from ..skills.grasping.planner import POLICIES
+    from ..skills.grasping.policies import POLICIES
 
-    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
-    unknown = [p for p in policies if p not in POLICIES]
+    names = [p.strip() for p in args.policies.split(",") if p.strip()]
+    unknown = [p for p in names if p not in POLICIES]
     if unknown:
         print(f"error: --policies: unknown {', '.join(unknown)}; expected some of "
               f"{', '.join(POLICIES)}", file=sys.stderr)
         return 2
     objects = [int(o) for o in args.objects.split(",")] if args.objects else None
     try:
-        result = grasp_bench(policies, args.attempts, args.seed, args.workers, args.reality,
-                             objects)
+        result = grasp_bench([POLICIES[p] for p in names], args.attempts, args.seed,
+                             args.workers, args.reality, objects)
     except ModelFileError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -10,6 +10,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from ..skills.grasping.policies import LEARNED_POLICIES, POLICIES
+
 EXIT_BAD_INPUT = 2
 
 
@@ -19,7 +21,7 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     from ..training.grasp_dataset import generate
 
     try:
-        summary = generate(args.policy, args.scenes, Path(args.out), seed=args.seed,
+        summary = generate(POLICIES[args.policy], args.scenes, Path(args.out), seed=args.seed,
                            workers=args.workers, ray_address=args.ray, views=args.views,
                            grasps_per_view=args.grasps_per_view)
     except RayMissing as err:
@@ -32,15 +34,15 @@ def cmd_dataset(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     """Fit the GQ-CNN on a dataset and write it; print its held-out figures."""
-    from ..skills.grasping.gqcnn import model_path
     from ..training.gqcnn import train_gqcnn
 
+    policy = POLICIES[args.policy]
     try:
-        model = train_gqcnn(Path(args.data), args.policy, epochs=args.epochs, seed=args.seed)
+        model = train_gqcnn(Path(args.data), policy, epochs=args.epochs, seed=args.seed)
     except FileNotFoundError as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    out = Path(args.out) if args.out else model_path(args.policy)
+    out = Path(args.out) if args.out else policy.model_path
     data = args.data if not Path(args.data).is_absolute() else "DATA"
     model.info["command"] = (f"executive grasp train --data {data} --policy {args.policy} "
                              f"--epochs {args.epochs} --seed {args.seed}")
@@ -76,7 +78,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
     """Plan a grasp on a recorded frame; print it and the next candidates, draw them."""
     from ..skills.classify import ModelFileError
     from ..skills.grasping import NoGrasp
-    from ..skills.grasping.dexnet import DexNetPlanner
     from ..skills.grasping.recorded import FrameError, describe, draw, read_frame
     from ..skills.grasping.sampler import sampling_region
 
@@ -85,8 +86,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                               Path(args.rgb) if args.rgb else None,
                               Path(args.mask) if args.mask else None,
                               Path(args.camera_pose) if args.camera_pose else None)
-        planner = DexNetPlanner(args.policy, Path(args.model) if args.model else None,
-                                seed=args.seed)
+        planner = POLICIES[args.policy].planner(args.seed,
+                                                Path(args.model) if args.model else None)
     except FrameError as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
@@ -128,7 +129,7 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
     verbs = grasp.add_subparsers(dest="verb", required=True)
 
     dataset = verbs.add_parser("dataset", help="labelled grasps on simulated heaps")
-    dataset.add_argument("--policy", default="dexnet_mm", choices=("dexnet_mm", "dexnet4"))
+    dataset.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
     dataset.add_argument("--scenes", type=int, default=120)
     dataset.add_argument("--views", type=int, default=None, help="camera poses a scene (10)")
     dataset.add_argument("--grasps-per-view", type=int, default=None, help="(260)")
@@ -141,7 +142,7 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
 
     train = verbs.add_parser("train", help="fit the GQ-CNN on a dataset")
     train.add_argument("--data", required=True)
-    train.add_argument("--policy", default="dexnet_mm", choices=("dexnet_mm", "dexnet4"))
+    train.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
     train.add_argument("--epochs", type=int, default=8)
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--out", default=None, help="default: the committed model's path")
@@ -163,7 +164,7 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
     plan.add_argument("--intrinsics", required=True, metavar="FX,FY,CX,CY")
     plan.add_argument("--camera-pose", default=None,
                       help="T_world_camera, 4 x 4, in .json or .npy (default: looking down)")
-    plan.add_argument("--policy", default="dexnet_mm", choices=("dexnet_mm", "dexnet4"))
+    plan.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
     plan.add_argument("--model", default=None, help="weights (default: the committed ones)")
     plan.add_argument("--top", type=int, default=5, help="candidates to print")
     plan.add_argument("--seed", type=int, default=0)

@@ -52,7 +52,7 @@ def _table_noise(result: dict) -> Table:
 
 
 def _cmd_objects(args: argparse.Namespace) -> dict:
-    from ..world.objects import BENCHMARK, MACHINE_SHOP
+    from ..world.catalogue.objects import BENCHMARK, MACHINE_SHOP
 
     return {"objects": [{"id": o.id, "name": o.name, "class": o.cls, "level": o.level,
                          "mass_kg": o.mass_kg, "size_m": list(o.size_m()),

@@ -22,7 +22,7 @@ from ..robot.observation import Observation
 from ..skills.classify import AppearanceClassifier
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
-from ..skills.grasping import GraspCandidate, GraspPlanner, planner_named
+from ..skills.grasping import POLICIES, GraspCandidate, GraspPlanner, PolicySpec
 from ..skills.perception import Detection
 from ..skills.stages.align import align
 from ..skills.stages.choose import choose_nearest
@@ -36,11 +36,6 @@ from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 from .pool import map_tasks
 
-PAPER_FIG_6 = {
-    "pca": {"L1": 0.875, "L2": 0.775, "L3": 0.486},
-    "dexnet4": {"L1": 0.54, "L2": 0.85, "L3": 0.686},
-    "dexnet_mm": {"L1": 1.0, "L2": 1.0, "L3": 0.857},
-}
 PLACE_X_M = (0.60, 0.75)
 PLACE_Y_M = (-0.12, 0.12)
 
@@ -49,7 +44,7 @@ PLACE_Y_M = (-0.12, 0.12)
 class GraspTrial:
     """One attempt: which policy, which benchmark object, which attempt, the reality."""
 
-    policy: str
+    policy: PolicySpec
     object_index: int
     attempt: int
     seed: int
@@ -84,15 +79,15 @@ def run_trial(trial: GraspTrial) -> dict:
     spec = BENCHMARK[trial.object_index]
     rng = np.random.default_rng(trial.seed)
     reality = load_reality(reality_path(trial.reality))
-    outcome: dict = {"policy": trial.policy, "object": spec.id, "level": spec.level,
+    outcome: dict = {"policy": trial.policy.name, "object": spec.id, "level": spec.level,
                      "attempt": trial.attempt, "seed": trial.seed}
-    planner = TimedPlanner(planner_named(trial.policy, seed=trial.seed))
+    planner = TimedPlanner(trial.policy.planner(seed=trial.seed))
     classifier = AppearanceClassifier.load()
     with World(seed=trial.seed, reality=reality) as world:
         body = world.add_object(spec, rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M),
                                 float(rng.uniform(-np.pi, np.pi)))
         world.settle(0.5)
-        lo, hi = world.object_aabb(body)
+        lo, hi = world.truth.object_aabb(body)
         robot = SimulatedRobot(world)
         grasp: GraspCandidate | None = None
         try:
@@ -103,7 +98,7 @@ def run_trial(trial: GraspTrial) -> dict:
                                   check_class=False)
             held = grasp_object(robot, grasp, target.height_m)
             verify_lift(robot, held)
-            outcome["result"] = "success" if body in world.held_objects() else "not_held"
+            outcome["result"] = "success" if body in world.truth.held_objects() else "not_held"
         except SkillFailure as failure:
             outcome["result"] = failure.kind
         except MotionTimeout:
@@ -116,8 +111,8 @@ def run_trial(trial: GraspTrial) -> dict:
     return outcome
 
 
-def grasp_bench(policies: list[str], attempts: int = 5, seed: int = 0, workers: int = 1,
-                reality: str = "hsr", objects: list[int] | None = None) -> dict:
+def grasp_bench(policies: Sequence[PolicySpec], attempts: int = 5, seed: int = 0,
+                workers: int = 1, reality: str = "hsr", objects: list[int] | None = None) -> dict:
     """Return per policy the success rate by level and overall, planning times and the
     failures by kind, with the paper's Fig. 6 beside."""
     indices = list(range(len(BENCHMARK))) if objects is None else objects
@@ -125,9 +120,10 @@ def grasp_bench(policies: list[str], attempts: int = 5, seed: int = 0, workers: 
               for i in indices for a in range(attempts) for policy in policies]
     results = map_tasks(run_trial, trials, workers, progress="grasp trials")
     summary = {"attempts": attempts, "seed": seed, "reality": reality, "policies": {},
-               "paper_fig6": PAPER_FIG_6, "trials": results}
+               "paper_fig6": {p.name: dict(p.paper_fig6) for p in POLICIES.values()},
+               "trials": results}
     for policy in policies:
-        mine = [r for r in results if r["policy"] == policy]
+        mine = [r for r in results if r["policy"] == policy.name]
         rates = {}
         for level in (1, 2, 3):
             at_level = [r for r in mine if r["level"] == level]
@@ -137,7 +133,7 @@ def grasp_bench(policies: list[str], attempts: int = 5, seed: int = 0, workers: 
         failures = Counter(r["result"] for r in mine if r["result"] != "success")
         per_object = Counter(r["object"] for r in mine if r["result"] == "success")
         below_top = [-1e3 * r["grasp_above_top_m"] for r in mine if "grasp" in r]
-        summary["policies"][policy] = {
+        summary["policies"][policy.name] = {
             **rates, "overall": float(np.mean([r["result"] == "success" for r in mine])),
             "grasp_below_top_mm_p50": float(np.median(below_top)) if below_top else None,
             "plan_ms_p50": float(np.percentile(times, 50)) if times else None,

@@ -8,28 +8,20 @@ the paper's robot re-perceives its target object.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
-import pybullet as p
 
 from ..geometry import apply
 from ..robot.camera import deproject
 from ..robot.site import workspace_bounds
-from ..skills.control import CONTROLLERS, READY, GraspPose, reach
+from ..skills.control import CONTROLLERS, READY, Controller, GraspPose
 from ..world.reality import Reality
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 from .pool import map_tasks
-
-PAPER_TABLE_I_MM = {
-    "ik": (6.9, 7.9, 10.5),
-    "ik_tuned": (5.9, 4.3, 7.3),
-    "cylinder": (2.6, 3.0, 4.0),
-}
-"""(x, y, euclidean) error in mm per controller, Dex-Net MM Table I."""
 
 MARKER_RADIUS_M = 0.015
 TARGET_Z_M = 0.03
@@ -39,7 +31,7 @@ TARGET_Z_M = 0.03
 class Trial:
     """One reach: which controller, which target, which seed and reality."""
 
-    controller: str
+    controller: Controller
     target: GraspPose
     seed: int
     reality: Reality
@@ -56,12 +48,6 @@ def target_grid(trials: int, seed: int = 0) -> list[GraspPose]:
     points = [(x, y) for x in xs for y in ys][:trials]
     return [GraspPose(x, y, TARGET_Z_M, float(rng.uniform(-np.pi / 2, np.pi / 2)))
             for x, y in points]
-
-
-def _add_marker(world: World, xy: Sequence[float]) -> int:
-    visual = p.createVisualShape(p.GEOM_CYLINDER, radius=MARKER_RADIUS_M, length=0.002,
-                                 rgbaColor=(0.9, 0.05, 0.05, 1), physicsClientId=world.client)
-    return p.createMultiBody(0, -1, visual, (xy[0], xy[1], 0.001), physicsClientId=world.client)
 
 
 def locate_red_marker(robot: SimulatedRobot) -> np.ndarray | None:
@@ -84,16 +70,18 @@ def locate_red_marker(robot: SimulatedRobot) -> np.ndarray | None:
 def run_trial(trial: Trial) -> tuple[float, float]:
     """Return the (x, y) error in metres of the true grasp point against the target."""
     with World(seed=trial.seed, reality=trial.reality) as world:
-        _add_marker(world, trial.target.position[:2])
+        x, y = trial.target.position[:2]
+        world.add_marker((x, y, 0.001), MARKER_RADIUS_M)
         robot = SimulatedRobot(world)
         robot.move_joints(READY)
-        reach(robot, trial.controller, trial.target, relocate=lambda: locate_red_marker(robot))
-        error = world.tcp_transform()[:3, 3] - trial.target.position
+        trial.controller.reach(robot, trial.target, relocate=lambda: locate_red_marker(robot))
+        error = world.truth.tcp_transform()[:3, 3] - trial.target.position
         return float(error[0]), float(error[1])
 
 
 def imprecision(trials: int, reality: Reality, seed: int = 0, workers: int = 1,
-                controllers: Iterable[str] = CONTROLLERS, progress: bool = False) -> dict:
+                controllers: Iterable[Controller] = tuple(CONTROLLERS.values()),
+                progress: bool = False) -> dict:
     """Return per controller the RMS x, y and euclidean error in mm, with the paper's figures.
 
     The x and y errors are RMS over trials; the euclidean error is the RMS distance, the way a
@@ -105,10 +93,10 @@ def imprecision(trials: int, reality: Reality, seed: int = 0, workers: int = 1,
              for c in controllers for i, t in enumerate(targets)]
     errors = map_tasks(run_trial, tasks, workers=workers, progress="reaching" if progress else None)
     result: dict = {"trials": trials, "controllers": {}}
-    for k, name in enumerate(controllers):
+    for k, controller in enumerate(controllers):
         e = np.array(errors[k * trials:(k + 1) * trials]) * 1e3
-        paper = PAPER_TABLE_I_MM[name]
-        result["controllers"][name] = {
+        paper = controller.paper_table_i_mm
+        result["controllers"][controller.name] = {
             "err_x_mm": float(np.sqrt(np.mean(e[:, 0] ** 2))),
             "err_y_mm": float(np.sqrt(np.mean(e[:, 1] ** 2))),
             "err_mm": float(np.sqrt(np.mean(np.sum(e**2, axis=1)))),

@@ -69,7 +69,7 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
             return failure.kind
         except MotionTimeout:
             return "control.timeout"
-        return "success" if any(b in bodies for b in world.held_objects()) else "not_held"
+        return "success" if any(b in bodies for b in world.truth.held_objects()) else "not_held"
 
 
 def heap_agreement(task: AgreementTask) -> list[dict]:
@@ -89,8 +89,8 @@ def heap_agreement(task: AgreementTask) -> list[dict]:
         if not grasps:
             return rows
         array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
-        verdict = judge(heap.client, array, com, mass, floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
-        robust = robust_quality(heap.client, array, com, mass, rng, 0.0025,
+        verdict = judge(heap, array, com, mass, floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
+        robust = robust_quality(heap, array, com, mass, rng, 0.0025,
                                 floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
         for n, g in enumerate(grasps):
             rows.append({"seed": task.seed, "grasp": [g.x, g.y, g.z, g.theta],

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-import pybullet as p
 
 from ..robot.camera import Intrinsics
 from ..skills.control import LOOK
@@ -26,7 +25,7 @@ PAPER_MM = {"sigma_center_mm": 2.0, "sigma_corner_mm": 10.0}
 def _floor_point(world: World, u: float, v: float) -> np.ndarray:
     """Return where the camera ray through pixel (u, v) meets the floor (true camera pose)."""
     k: Intrinsics = world.intrinsics
-    T = world.reality.camera_pose(world.camera_transform_model())
+    T = world.truth.camera_pose()
     ray = T[:3, :3] @ np.array([(u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0])
     origin = T[:3, 3]
     return origin + ray * (BOX_HALF_M * 2 - origin[2]) / ray[2]
@@ -36,20 +35,16 @@ def _place_boxes(world: World) -> list[tuple[int, tuple[float, float]]]:
     k = world.intrinsics
     us = np.linspace(0.04, 0.96, GRID[0]) * k.width
     vs = np.linspace(0.05, 0.86, GRID[1]) * k.height
-    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[BOX_HALF_M] * 3,
-                                   physicsClientId=world.client)
-    visual = p.createVisualShape(p.GEOM_BOX, halfExtents=[BOX_HALF_M] * 3,
-                                 rgbaColor=(0.2, 0.5, 0.8, 1), physicsClientId=world.client)
-    boxes = []
+    centres, pixels = [], []
     for row, v in enumerate(vs):
         for col, u in enumerate(us):
             if row == GRID[1] - 1 and col == GRID[0] // 2:
                 continue
             x, y, _ = _floor_point(world, u, v)
-            body = p.createMultiBody(0, shape, visual, (x, y, BOX_HALF_M),
-                                     physicsClientId=world.client)
-            boxes.append((body, (float(u), float(v))))
-    return boxes
+            centres.append((x, y, BOX_HALF_M))
+            pixels.append((float(u), float(v)))
+    bodies = world.add_fixed_boxes(BOX_HALF_M, centres, (0.2, 0.5, 0.8, 1))
+    return list(zip(bodies, pixels, strict=True))
 
 
 def depth_noise_study(reality: Reality, frames: int = 30, seed: int = 0) -> dict:

@@ -10,8 +10,8 @@ import numpy as np
 from ..robot.site import WORKSPACE_CENTER_XY
 from ..skills.control import LOOK
 from ..world.camera import Frame
+from ..world.catalogue.scene import choose_machine_shop, scatter
 from ..world.reality import Reality
-from ..world.scene import choose_machine_shop, scatter
 from ..world.world import World
 
 VIEW_OFFSET_M = 0.46

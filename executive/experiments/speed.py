@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ..skills.control import GraspPose, carry_over, go_to, lift, reach
-from ..world.objects import by_id
+from ..world.catalogue.objects import by_id
 from ..world.reality import Reality
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
@@ -19,21 +19,22 @@ OBJECT_ID = "battery_box_1"
 def pick_and_place(world: World) -> bool:
     """Grasp the first object in the scene, drop it in its bin, return home; return whether
     it ended in the right bin. The grasp pose comes from the truth: this times motion only."""
-    body, placed = next(iter(world.objects.items()))
+    truth = world.truth
+    body = truth.bodies()[0]
     robot = SimulatedRobot(world)
-    x, y, _ = world.object_position(body)
-    lo, hi = world.object_aabb(body)
+    x, y, _ = truth.object_position(body)
+    lo, hi = truth.object_aabb(body)
     robot.command_gripper(0.135)
     # Placed at yaw 0, the battery box is narrowest across y.
     reach(robot, "cylinder", GraspPose(x, y, max(0.5 * (hi[2] - lo[2]), 0.01), np.pi / 2))
     robot.command_gripper(0.0)
     lift(robot, 0.3)
-    target_bin = next(b for b in world.bins if b.cls == placed.spec.cls)
+    target_bin = next(b for b in world.bins if b.cls == truth.spec(body).cls)
     carry_over(robot, np.asarray(target_bin.center_xy))
     robot.command_gripper(0.135)
     robot.wait(0.5)
     go_to(robot, np.zeros(3))
-    return world.bin_of(body) is target_bin
+    return truth.bin_of(body) is target_bin
 
 
 def speed(reality: Reality, seed: int = 0, frames: int = 10) -> dict:

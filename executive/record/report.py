@@ -38,12 +38,12 @@ def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
     failures = Counter(r["failure"]["kind"] for r in stage_records if r["outcome"] == "failure")
     objects = []
     for body in bodies:
-        spec = world.objects[body].spec
-        found = world.bin_of(body)
+        spec = world.truth.spec(body)
+        found = world.truth.bin_of(body)
         tried = attempts.get(spec.id, 0)
         if found is not None:
             fate = "placed"
-        elif tried or not _on_workspace(world.object_position(body)):
+        elif tried or not _on_workspace(world.truth.object_position(body)):
             fate = "failed"
         else:
             fate = "left"

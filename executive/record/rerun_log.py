@@ -18,7 +18,6 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import py_trees
-import pybullet as p
 import rerun as rr
 
 from ..behaviours import keys
@@ -92,17 +91,18 @@ class RerunRecorder:
         self.rec.log("world/grasp", rr.LineStrips3D([_jaw_axis(candidate)], colors=[0, 200, 255]))
 
     def _world(self, world, robot) -> None:
-        boxes = [world.object_aabb(b) for b in world.objects]
+        truth = world.truth
+        bodies = truth.bodies()
+        boxes = [truth.object_aabb(b) for b in bodies]
         if boxes:
             self.rec.log("world/truth/objects", rr.Boxes3D(
                 centers=[(lo + hi) / 2 for lo, hi in boxes],
                 half_sizes=[(hi - lo) / 2 for lo, hi in boxes],
-                colors=[(np.array(world.objects[b].spec.rgba[:3]) * 255).astype(np.uint8)
-                        for b in world.objects],
-                labels=[world.objects[b].spec.id for b in world.objects]))
-        links = [p.getLinkState(world.robot.body, i, physicsClientId=world.client)[4]
-                 for i in world.robot.links.values()]
-        self.rec.log("world/truth/robot", rr.Points3D(links, radii=0.02, colors=[200, 200, 200]))
+                colors=[(np.array(truth.spec(b).rgba[:3]) * 255).astype(np.uint8)
+                        for b in bodies],
+                labels=[truth.spec(b).id for b in bodies]))
+        self.rec.log("world/truth/robot", rr.Points3D(truth.link_positions(), radii=0.02,
+                                                      colors=[200, 200, 200]))
         x, y, _ = robot.base_pose()
         sigma = np.sqrt(np.clip(np.diag(robot.base_covariance())[:2], 0, None))
         self.rec.log("world/estimate/base", rr.Boxes3D(centers=[[x, y, 0.01]],

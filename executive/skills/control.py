@@ -15,7 +15,7 @@ and joints through the reality in force.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,8 +24,6 @@ from scipy.spatial.transform import Rotation
 from ..geometry import apply, between_planar, planar, wrap_angle
 from ..robot.contract import RobotInterface
 from ..robot.hsr import ARM_JOINTS, BASE_JOINTS
-
-CONTROLLERS = ("ik", "ik_tuned", "cylinder")
 
 # The calibrated grasp posture: upper arm pitched forward, wrist keeping the hand vertical.
 CYLINDER_ARM_FLEX = -2.0
@@ -153,16 +151,42 @@ def reach_cylinder(robot: RobotInterface, target: GraspPose,
     return ReachReport("cylinder", float(np.hypot(travel[0], travel[1])), 0.0, arm)
 
 
-def reach(robot: RobotInterface, controller: str, target: GraspPose,
-          relocate: Callable[[], np.ndarray | None] | None = None) -> ReachReport:
-    """Reach ``target`` with the named controller (one of CONTROLLERS)."""
-    if controller == "ik":
-        return reach_ik(robot, target, IK_WEIGHTS, "ik")
-    if controller == "ik_tuned":
-        return reach_ik(robot, target, IK_TUNED_WEIGHTS, "ik_tuned")
-    if controller == "cylinder":
+@dataclass(frozen=True)
+class Controller:
+    """One of Table I's controllers. ``ik_weights`` set for a whole-body IK controller, which
+    reaches with base and arm in one solve; None for the graspable-cylinder controller."""
+
+    name: str
+    paper_table_i_mm: tuple[float, float, float]
+    """End-effector error (x, y, euclidean) in mm in the paper's Table I."""
+    ik_weights: Mapping[str, float] | None = None
+
+    @property
+    def whole_body(self) -> bool:
+        """Return True for a whole-body IK controller (no cylinder alignment)."""
+        return self.ik_weights is not None
+
+    def reach(self, robot: RobotInterface, target: GraspPose,
+              relocate: Callable[[], np.ndarray | None] | None = None) -> ReachReport:
+        """Reach ``target``; ``relocate`` is the cylinder controller's second look (see
+        ``reach_cylinder``). Raises MotionTimeout when a motion cannot complete."""
+        if self.ik_weights is not None:
+            return reach_ik(robot, target, dict(self.ik_weights), self.name)
         return reach_cylinder(robot, target, relocate)
-    raise ValueError(f"unknown controller '{controller}'; expected one of {CONTROLLERS}")
+
+
+CONTROLLERS: Mapping[str, Controller] = {
+    "ik": Controller("ik", (6.9, 7.9, 10.5), IK_WEIGHTS),
+    "ik_tuned": Controller("ik_tuned", (5.9, 4.3, 7.3), IK_TUNED_WEIGHTS),
+    "cylinder": Controller("cylinder", (2.6, 3.0, 4.0)),
+}
+
+
+def controller_named(name: str) -> Controller:
+    """Return the controller called ``name``. Raises ValueError naming the known ones."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"unknown controller '{name}'; expected one of {list(CONTROLLERS)}")
+    return CONTROLLERS[name]
 
 
 CARRY_LIFT_M = 0.45

@@ -18,8 +18,8 @@ from ..robot.site import CLASSES, workspace_bounds
 from ..skills.classify import AppearanceClassifier, build_network, features
 from ..skills.control import LOOK
 from ..skills.perception import segment
+from ..world.catalogue.scene import choose_machine_shop, scatter
 from ..world.reality import load_reality, reality_path
-from ..world.scene import choose_machine_shop, scatter
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
 

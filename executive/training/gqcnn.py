@@ -18,6 +18,7 @@ from rich.console import Console
 from rich.progress import Progress
 
 from ..skills.grasping.gqcnn import GQCNN, TrainedGQCNN, network_inputs
+from ..skills.grasping.policies import PolicySpec
 from .grasp_dataset import load
 
 HELD_OUT_FRACTION = 0.1
@@ -49,7 +50,7 @@ def evaluate(network: GQCNN, crops: np.ndarray, depth: np.ndarray,
             "grasps": int(len(label)), "positive_fraction": float(actual.mean())}
 
 
-def train_gqcnn(data_dir: Path, policy: str, epochs: int = 8, seed: int = 0,
+def train_gqcnn(data_dir: Path, policy: PolicySpec, epochs: int = 8, seed: int = 0,
                 batch: int = 256, rate: float = 1e-3) -> TrainedGQCNN:
     """Fit a GQ-CNN on the shards under ``data_dir``; return it with its training record.
     Raises FileNotFoundError when there is no data."""
@@ -64,7 +65,7 @@ def train_gqcnn(data_dir: Path, policy: str, epochs: int = 8, seed: int = 0,
     crops, depth, label = data["crops"], data["depth"], data["label"]
     start = time.perf_counter()
     with Progress(transient=True, console=Console(stderr=True)) as bar:
-        job = bar.add_task(f"training {policy}", total=epochs * len(train_idx))
+        job = bar.add_task(f"training {policy.name}", total=epochs * len(train_idx))
         for _ in range(epochs):
             network.train()
             train_idx = train_idx[rng.permutation(len(train_idx))]
@@ -81,7 +82,8 @@ def train_gqcnn(data_dir: Path, policy: str, epochs: int = 8, seed: int = 0,
                 bar.advance(job, len(rows))
             schedule.step()
     network.eval()
-    info = {"policy": policy, "data": _dataset_record(data_dir), "epochs": epochs, "seed": seed,
+    info = {"policy": policy.name, "data": _dataset_record(data_dir), "epochs": epochs,
+            "seed": seed,
             "train_grasps": int(len(train_idx)), "train_s": time.perf_counter() - start,
             "held_out": evaluate(network, crops[test_idx], depth[test_idx], label[test_idx]),
             "train": evaluate(network, crops[train_idx[:20000]], depth[train_idx[:20000]],

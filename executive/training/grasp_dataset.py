@@ -21,11 +21,11 @@ import numpy as np
 from ..experiments.pool import map_tasks
 from ..robot.camera import XTION
 from ..skills.grasping.gqcnn import crops
+from ..skills.grasping.policies import PolicySpec
 from ..skills.grasping.sampler import (
     DepthFrame,
     fill_holes,
     image_grasps,
-    sampler_for,
     sampling_region,
 )
 from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
@@ -35,44 +35,22 @@ from ..world.reality import load_reality, reality_path
 
 
 @dataclass(frozen=True)
-class DataConfig:
-    """How a policy's training data is made (Dex-Net MM Sect. IV-D and its baseline)."""
-
-    policy: str
-    elevation_deg: tuple[float, float]
-    perturb_m: float
-    views: int = 10
-    grasps_per_view: int = 260
-    distance_m: tuple[float, float] = (0.75, 1.25)
-    objects: tuple[int, int] = (3, 10)
-    perturbations: int = 10
-
-
-DATA_CONFIGS = {
-    "dexnet_mm": DataConfig("dexnet_mm", (10.0, 15.0), 0.0025),
-    "dexnet4": DataConfig("dexnet4", (0.0, 0.0), 0.0),
-}
-"""Dex-Net MM: tilted cameras, labels robust to 2.5 mm; Dex-Net 4.0: a vertical camera, the
-exact grasp labelled."""
-
-
-@dataclass(frozen=True)
 class SceneTask:
-    """One heap: its seed, the data config, where its shard goes."""
+    """One heap: its seed, the policy whose data it makes, where its shard goes."""
 
     seed: int
-    config: DataConfig
+    policy: PolicySpec
     out: str
 
 
 def scene_grasps(task: SceneTask) -> dict:
     """Generate, label and write one scene's grasps; return its counts and timing."""
     start = time.perf_counter()
-    cfg = task.config
+    cfg = task.policy.data
     rng = np.random.default_rng(task.seed)
     reality = load_reality(reality_path("hsr"))
     reality.reset(rng)
-    sampler = sampler_for(cfg.policy)
+    sampler = task.policy.sampler()
     rows = {"crops": [], "depth": [], "label": [], "grasp": [], "image": [], "view": []}
     with Heap(heap_objects(int(rng.integers(cfg.objects[0], cfg.objects[1] + 1)), rng),
               rng) as heap:
@@ -86,7 +64,7 @@ def scene_grasps(task: SceneTask) -> dict:
             if not grasps:
                 continue
             array = np.array([[g.x, g.y, g.z, g.theta] for g in grasps])
-            labels = robust_quality(heap.client, array, com, mass, rng, cfg.perturb_m,
+            labels = robust_quality(heap, array, com, mass, rng, cfg.perturb_m,
                                     cfg.perturbations, floor_grasp_tcp_m=FLOOR_GRASP_TCP_M)
             image = image_grasps(frame, grasps)
             rows["crops"].append(crops(frame.depth_m, image).astype(np.float16))
@@ -103,29 +81,28 @@ def scene_grasps(task: SceneTask) -> dict:
             "positive": int(np.sum(labels >= 0.5)), "seconds": time.perf_counter() - start}
 
 
-def generate(policy: str, scenes: int, out: Path, seed: int = 0, workers: int = 1,
+def generate(policy: PolicySpec, scenes: int, out: Path, seed: int = 0, workers: int = 1,
              ray_address: str | None = None, views: int | None = None,
              grasps_per_view: int | None = None) -> dict:
     """Write ``scenes`` shards of ``policy``'s data under ``out`` and a ``dataset.json``
     describing them; return that description (grasps, positives, labelled grasps a second per
     core). Raises ValueError for a policy without training data."""
-    if policy not in DATA_CONFIGS:
-        raise ValueError(f"no training data for policy '{policy}'; expected one of "
-                         f"{sorted(DATA_CONFIGS)}")
-    config = DATA_CONFIGS[policy]
+    if policy.data is None:
+        raise ValueError(f"policy '{policy.name}' learns nothing: it has no training data")
     if views is not None:
-        config = DataConfig(**{**asdict(config), "views": views})
+        policy = policy.with_data(views=views)
     if grasps_per_view is not None:
-        config = DataConfig(**{**asdict(config), "grasps_per_view": grasps_per_view})
+        policy = policy.with_data(grasps_per_view=grasps_per_view)
+    config = policy.data
     out.mkdir(parents=True, exist_ok=True)
-    tasks = [SceneTask(seed * 100_000 + n, config, str(out)) for n in range(scenes)]
+    tasks = [SceneTask(seed * 100_000 + n, policy, str(out)) for n in range(scenes)]
     start = time.perf_counter()
-    results = map_tasks(scene_grasps, tasks, workers, progress=f"{policy} scenes",
+    results = map_tasks(scene_grasps, tasks, workers, progress=f"{policy.name} scenes",
                         ray_address=ray_address)
     wall = time.perf_counter() - start
     grasps = sum(r["grasps"] for r in results)
     busy = sum(r["seconds"] for r in results)
-    summary = {"policy": policy, "config": asdict(config), "scenes": scenes, "seed": seed,
+    summary = {"policy": policy.name, "config": asdict(config), "scenes": scenes, "seed": seed,
                "grasps": grasps, "positive": sum(r["positive"] for r in results),
                "wall_s": wall, "grasps_per_s_per_core": grasps / max(busy, 1e-9),
                "shards": sorted(f"scene_{t.seed:06d}.npz" for t in tasks)}

@@ -134,6 +134,20 @@ class Robot:
                                physicsClientId=self.client)
         return transform(state[4], state[5])
 
+    def link_positions(self) -> list[tuple[float, float, float]]:
+        """Return the world position of every link frame, as pybullet last computed them."""
+        return [p.getLinkState(self.body, i, physicsClientId=self.client)[4]
+                for i in self.links.values()]
+
+    def link_aabb(self, link: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Return the axis-aligned bounds (min, max) of the named link's collision shapes."""
+        return p.getAABB(self.body, self.links[link], physicsClientId=self.client)
+
+    def contact_bodies(self, link: str) -> list[int]:
+        """Return the body of each contact point on the named link (a body once per point)."""
+        return [contact[2] for contact in p.getContactPoints(
+            bodyA=self.body, linkIndexA=self.links[link], physicsClientId=self.client)]
+
     def base_pose(self) -> np.ndarray:
         """Return the true base pose (x, y, yaw) in the world frame."""
         q = self.positions(BASE_JOINTS)

@@ -56,7 +56,7 @@ class SimulatedRobot:
 
     def observation_of(self, frame: Frame) -> Observation:
         """Return what the robot sees of a rendered frame: no segmentation, believed pose."""
-        T_world_base_true = self._world.base_transform()
+        T_world_base_true = self._world.truth.base_transform()
         T_base_camera = np.linalg.inv(T_world_base_true) @ frame.T_world_camera
         x, y, yaw = self.base_pose()
         return Observation(frame.rgb, frame.depth_m, frame.intrinsics,

@@ -22,11 +22,10 @@ from ...robot.observation import Observation
 from ..control import GraspPose
 from ..perception import Detection
 from .cem import CemSettings, CrossEntropyPolicy
-from .gqcnn import TrainedGQCNN, model_path
+from .gqcnn import TrainedGQCNN
 from .planner import GraspCandidate, NoGrasp, filter_excluded, opening_for
-from .sampler import DepthFrame, fill_holes, sampler_for, sampling_region
+from .sampler import AntipodalSampler, DepthFrame, fill_holes, sampling_region
 
-DEXNET_POLICIES = ("dexnet_mm", "dexnet4")
 JAW_HALF_WIDTH_M = 0.0125
 """Half a finger's width: object points this close to the jaw axis are between the pads."""
 MIN_OPENING_M = 0.06
@@ -50,14 +49,14 @@ def opening_about(grasp: GraspPose, points: np.ndarray) -> float:
 class DexNetPlanner:
     """A Dex-Net policy behind the GraspPlanner interface."""
 
-    def __init__(self, policy: str, model: Path | None = None,
+    def __init__(self, name: str, sampler: AntipodalSampler, model: Path,
                  settings: CemSettings | None = None, seed: int = 0) -> None:
-        if policy not in DEXNET_POLICIES:
-            raise ValueError(f"unknown Dex-Net policy '{policy}'; expected one of "
-                             f"{DEXNET_POLICIES}")
-        self.name = policy
-        self.trained = TrainedGQCNN.load(model or model_path(policy))
-        self.policy = CrossEntropyPolicy(sampler_for(policy), self.trained.network,
+        """Plan as policy ``name``: grasps from ``sampler`` scored by the GQ-CNN in ``model``
+        (``policies.PolicySpec.planner`` builds one). Raises ModelFileError for weights that
+        cannot be read."""
+        self.name = name
+        self.trained = TrainedGQCNN.load(model)
+        self.policy = CrossEntropyPolicy(sampler, self.trained.network,
                                          settings or CemSettings())
         self._rng = np.random.default_rng(seed)
 

@@ -21,17 +21,11 @@ from torch import nn
 
 from ..classify import ModelFileError
 
-MODELS = Path(__file__).resolve().parent.parent.parent / "models"
 WINDOW_PX = 96
 CROP_PX = 48
 RELATIVE_RANGE_M = 0.08
 """Crop depths are clipped to the grasp depth plus or minus this much."""
 DEPTH_MEAN_M, DEPTH_SCALE_M = 1.0, 0.25
-
-
-def model_path(policy: str) -> Path:
-    """Return where the committed weights of ``policy`` live."""
-    return MODELS / f"gqcnn_{policy}.pt"
 
 
 def crops(depth_m: np.ndarray, grasps_image: np.ndarray) -> np.ndarray:

@@ -75,19 +75,3 @@ def opening_for(span_m: float) -> float:
     """Return how wide to open the jaws for an object ``span_m`` across."""
     return float(min(span_m + 0.03, MAX_THROW_M))
 
-
-POLICIES = ("dexnet_mm", "dexnet4", "pca")
-
-
-def planner_named(name: str, seed: int = 0) -> GraspPlanner:
-    """Return the planner called ``name`` (one of POLICIES); ``seed`` fixes a sampling
-    planner's draws. Raises ValueError for an unknown name and ModelFileError when a learned
-    planner's weights are missing or unreadable."""
-    from .dexnet import DexNetPlanner
-    from .pca import PcaPlanner
-
-    if name == "pca":
-        return PcaPlanner()
-    if name in ("dexnet_mm", "dexnet4"):
-        return DexNetPlanner(name, seed=seed)
-    raise ValueError(f"unknown grasp policy '{name}'; expected one of {list(POLICIES)}")

@@ -283,16 +283,6 @@ class DepthOffsetSampler(AntipodalSampler):
                          float(max(centre[2], MIN_TCP_HEIGHT_M)), theta)
 
 
-def sampler_for(policy: str) -> AntipodalSampler:
-    """Return the sampler a policy trains and plans with. Raises ValueError for a policy
-    without one."""
-    if policy == "dexnet_mm":
-        return HeightOffsetSampler()
-    if policy == "dexnet4":
-        return DepthOffsetSampler()
-    raise ValueError(f"policy '{policy}' has no antipodal sampler")
-
-
 def image_grasps(frame: DepthFrame, grasps: list[GraspPose]) -> np.ndarray:
     """Return each grasp as the GQ-CNN sees it: (u, v, axis angle in the image, depth), (N, 4).
 

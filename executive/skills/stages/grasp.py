@@ -102,7 +102,8 @@ def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
     return width
 
 
-def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate, controller: str) -> float:
+def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
+                     controller: control.Controller) -> float:
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
     descend, close; return the measured jaw width.
 
@@ -112,9 +113,9 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate, controlle
     pose = candidate.pose
     robot.command_gripper(candidate.width_m)
     above = GraspPose(pose.x, pose.y, pose.z + 0.1, pose.theta)
-    control.reach(robot, controller, above)
+    controller.reach(robot, above)
     try:
-        control.reach(robot, controller, pose)
+        controller.reach(robot, pose)
     except MotionTimeout:
         raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
     return _close_on_object(robot, candidate)

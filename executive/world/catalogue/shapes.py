@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import pybullet as p
 
-from ..robot.site import CLASSES
+from ...robot.site import CLASSES
 
 SHAPES = ("box", "cylinder", "sphere")
 MAX_PARTS = 16

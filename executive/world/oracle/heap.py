@@ -12,12 +12,12 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
-from ..robot.camera import XTION, Intrinsics
-from .camera import render
-from .layout import build_floor
-from .objects import MACHINE_SHOP
-from .reality import Reality
-from .shapes import ObjectSpec, Part, box, cylinder, make_spec, spawn, sphere
+from ...robot.camera import XTION, Intrinsics
+from ..camera import render
+from ..catalogue.objects import MACHINE_SHOP
+from ..catalogue.shapes import ObjectSpec, Part, box, cylinder, make_spec, spawn, sphere
+from ..layout import build_floor
+from ..reality import Reality
 
 DROP_HEIGHT_M = 0.15
 HEAP_RADIUS_M = 0.12
@@ -64,12 +64,12 @@ class Heap:
     def __init__(self, specs: Sequence[ObjectSpec], rng: np.random.Generator,
                  settle_s: float = 2.0,
                  placements: Sequence[tuple[float, float, float]] | None = None) -> None:
-        self.client = p.connect(p.DIRECT)
-        p.setGravity(0, 0, -9.81, physicsClientId=self.client)
+        self._client = p.connect(p.DIRECT)
+        p.setGravity(0, 0, -9.81, physicsClientId=self._client)
         p.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP_S, numSolverIterations=50,
                                     deterministicOverlappingPairs=1,
-                                    physicsClientId=self.client)
-        self.floor = build_floor(self.client)
+                                    physicsClientId=self._client)
+        self.floor = build_floor(self._client)
         self.spec_of: dict[int, ObjectSpec] = {}
         self.bodies: list[int] = []
         for n, spec in enumerate(specs):
@@ -80,11 +80,11 @@ class Heap:
                 yaw = float(rng.uniform(-np.pi, np.pi))
             else:
                 (x, y, yaw), z = placements[n], 0.0
-            body = spawn(self.client, spec, (x, y, z), yaw)
+            body = spawn(self._client, spec, (x, y, z), yaw)
             self.bodies.append(body)
             self.spec_of[body] = spec
         for _ in range(round(settle_s / TIME_STEP_S)):
-            p.stepSimulation(physicsClientId=self.client)
+            p.stepSimulation(physicsClientId=self._client)
         self._drop_strays()
 
     def _drop_strays(self) -> None:
@@ -92,23 +92,29 @@ class Heap:
         for body in list(self.bodies):
             x, y, _ = self.position(body)
             if np.hypot(x, y) > 0.45:
-                p.removeBody(body, physicsClientId=self.client)
+                p.removeBody(body, physicsClientId=self._client)
                 self.bodies.remove(body)
 
     def position(self, body: int) -> np.ndarray:
         """Return a body's centre of mass (ground truth)."""
-        return np.array(p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0])
+        return np.array(p.getBasePositionAndOrientation(body, physicsClientId=self._client)[0])
 
     def mass(self, body: int) -> float:
         """Return a body's mass (ground truth)."""
-        return float(p.getDynamicsInfo(body, -1, physicsClientId=self.client)[0])
+        return float(p.getDynamicsInfo(body, -1, physicsClientId=self._client)[0])
+
+    def ray_hits(self, starts: np.ndarray, ends: np.ndarray) -> list[tuple]:
+        """Return pybullet's first hit of each ray from ``starts`` to ``ends`` (M, 3 each):
+        (body id or -1, link, hit fraction, hit position, hit normal), cast on one thread."""
+        return p.rayTestBatch(starts.tolist(), ends.tolist(), numThreads=1,
+                              physicsClientId=self._client)
 
     def poses(self) -> list[tuple[ObjectSpec, tuple[float, ...], tuple[float, ...]]]:
         """Return (spec, centre of mass position, orientation) of every object still here."""
         out = []
         for body in self.bodies:
             position, orientation = p.getBasePositionAndOrientation(
-                body, physicsClientId=self.client)
+                body, physicsClientId=self._client)
             out.append((self.spec_of[body], tuple(position), tuple(orientation)))
         return out
 
@@ -117,14 +123,14 @@ class Heap:
         """Return the depth image the sensor reports from ``T_world_camera`` (the reality's
         depth effects applied) and the mask of pixels on objects, as a segmentation of the
         frame would give it."""
-        frame = render(self.client, k, T_world_camera, 0.0)
+        frame = render(self._client, k, T_world_camera, 0.0)
         on_object = np.isin(frame.segmentation, self.bodies)
         return reality.depth(frame.depth_m, k, rng), on_object
 
     def close(self) -> None:
         """Disconnect the heap's client."""
-        if p.isConnected(self.client):
-            p.disconnect(self.client)
+        if p.isConnected(self._client):
+            p.disconnect(self._client)
 
     def __enter__(self) -> Heap:
         return self

@@ -1,5 +1,5 @@
 """Ground-truth grasp labels: does a top-down parallel-jaw grasp hold, judged on the true
-geometry of a scene with pybullet ray casts.
+geometry of a heap (``heap.py``) with pybullet ray casts.
 
 A grasp (x, y, z, theta) with the jaws open to ``opening`` is judged in four steps, each a
 reason it can fail:
@@ -25,9 +25,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
-from ..robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
+from ...robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
+from .heap import Heap
 
 FINGER_WIDTH_M = 0.025
 FINGER_THICKNESS_M = 0.012
@@ -102,12 +102,11 @@ def _closing_rays(centre, axis, across, opening):
     return np.stack(starts, 1), np.stack(ends, 1)
 
 
-def _cast(client: int, starts: np.ndarray, ends: np.ndarray):
+def _cast(heap: Heap, starts: np.ndarray, ends: np.ndarray):
     """Return (body ids, hit fractions, hit normals) for rays (M, 3), in batches."""
     bodies, fractions, normals = [], [], []
     for k in range(0, len(starts), BATCH):
-        hits = p.rayTestBatch(starts[k:k + BATCH].tolist(), ends[k:k + BATCH].tolist(),
-                              numThreads=1, physicsClientId=client)
+        hits = heap.ray_hits(starts[k:k + BATCH], ends[k:k + BATCH])
         bodies += [h[0] for h in hits]
         fractions += [h[2] for h in hits]
         normals += [h[4] for h in hits]
@@ -122,10 +121,10 @@ def as_executed(grasps: np.ndarray, floor_grasp_tcp_m: float) -> np.ndarray:
     return out
 
 
-def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
+def judge(heap: Heap, grasps: np.ndarray, com_of: dict[int, np.ndarray],
           mass_of: dict[int, float], opening: float = MAX_THROW_M,
           floor_grasp_tcp_m: float = 0.0) -> Judgement:
-    """Return the judgement of each grasp (N, 4 as x, y, z, theta) in the scene of ``client``.
+    """Return the judgement of each grasp (N, 4 as x, y, z, theta) in ``heap``.
 
     ``com_of`` and ``mass_of`` give the graspable bodies' centres of mass and masses; hits on any
     other body (the floor) do not count as contacts. Grasps planned lower than
@@ -140,7 +139,7 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
     starts = np.concatenate([d_start.reshape(-1, 3), c_start.reshape(-1, 3),
                              c_end.reshape(-1, 3)])
     ends = np.concatenate([d_end.reshape(-1, 3), c_end.reshape(-1, 3), c_start.reshape(-1, 3)])
-    body, fraction, normal = _cast(client, starts, ends)
+    body, fraction, normal = _cast(heap, starts, ends)
     graspable = np.isin(body, list(com_of))
     split = [n * m_desc, n * (m_desc + m_close)]
     hit_down, hit_fwd, hit_back = np.split(graspable, split)
@@ -186,7 +185,7 @@ def judge(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
     return Judgement(reason == 0, reason, np.where(np.isin(reason, (0, 4, 5, 6)), body_p, -1))
 
 
-def robust_quality(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray],
+def robust_quality(heap: Heap, grasps: np.ndarray, com_of: dict[int, np.ndarray],
                    mass_of: dict[int, float], rng: np.random.Generator, perturb_m: float,
                    samples: int = 10, opening: float = MAX_THROW_M,
                    floor_grasp_tcp_m: float = 0.0) -> np.ndarray:
@@ -197,9 +196,9 @@ def robust_quality(client: int, grasps: np.ndarray, com_of: dict[int, np.ndarray
     if len(grasps) == 0:
         return np.zeros(0)
     if perturb_m <= 0:
-        return judge(client, grasps, com_of, mass_of, opening,
+        return judge(heap, grasps, com_of, mass_of, opening,
                      floor_grasp_tcp_m).success.astype(float)
     repeated = np.repeat(grasps, samples, axis=0)
     repeated[:, :3] += rng.normal(0.0, perturb_m, (len(repeated), 3))
-    ok = judge(client, repeated, com_of, mass_of, opening, floor_grasp_tcp_m).success
+    ok = judge(heap, repeated, com_of, mass_of, opening, floor_grasp_tcp_m).success
     return ok.reshape(len(grasps), samples).mean(axis=1)

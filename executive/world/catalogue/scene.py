@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..robot.site import CLASSES, workspace_bounds
+from ...robot.site import CLASSES, workspace_bounds
 from .objects import MACHINE_SHOP, ObjectSpec
-from .world import World
+
+if TYPE_CHECKING:
+    from ..world import World
 
 MARGIN_M = 0.12
 """Keep objects this far inside the workspace edge."""
