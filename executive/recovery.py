@@ -5,6 +5,10 @@ a ``RecoveryTable`` maps each failure kind to a ladder of rungs - an action and 
 to take it for one object before climbing to the next rung. Budgets bound it: an object whose
 attempts reach ``max_attempts_per_object`` is skipped, a mission whose failures reach
 ``max_failures`` is aborted. ``describe()`` prints it all.
+
+The machine also keeps the mission's per-object bookkeeping, in one ``ObjectLedger``: which
+object is being worked on (the tracked target), its attempt, the grasps excluded on it and the
+objects given up on. Stages tell it what happened (``chose``, ``placed``, ``apply``).
 """
 
 from __future__ import annotations
@@ -12,6 +16,9 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 ACTIONS = {
     "re_perceive": "look at the workspace again and start the object over",
@@ -71,6 +78,38 @@ class Decision:
     reason: str
 
 
+SAME_OBJECT_M = 0.08
+"""A detection this close to the tracked target is taken to be the same object again."""
+
+
+@dataclass
+class ObjectLedger:
+    """Where the mission stands with its objects."""
+
+    object: int = 1
+    """The index of the object being worked on, from 1."""
+    attempt: int = 1
+    """The attempt at it, from 1."""
+    target: Any = None
+    """The tracked target (a detection with a ``centroid``), or None between objects."""
+    excluded: list = field(default_factory=list)
+    """Grasp poses that failed on the target."""
+    skipped: list = field(default_factory=list)
+    """Centroids of the objects given up on."""
+
+    def same_object(self, centroid: np.ndarray) -> bool:
+        """Return True when ``centroid`` is the tracked target's, seen again."""
+        return self.target is not None and float(
+            np.hypot(*(self.target.centroid[:2] - centroid[:2]))) < SAME_OBJECT_M
+
+    def next_object(self) -> None:
+        """Move on to the next object: attempt 1, nothing excluded, no target."""
+        self.object += 1
+        self.attempt = 1
+        self.excluded = []
+        self.target = None
+
+
 @dataclass
 class RecoveryMachine:
     """Decides the recovery for each failure; counts what it did."""
@@ -81,15 +120,48 @@ class RecoveryMachine:
     state: str = "executing"
     transitions: Counter = field(default_factory=Counter)
     failures: int = 0
+    ledger: ObjectLedger = field(default_factory=ObjectLedger)
     _used: Counter = field(default_factory=Counter)
 
     def new_object(self) -> None:
         """Start counting an object's recoveries afresh."""
         self._used.clear()
 
-    def object_placed(self) -> None:
-        """Record a success: the machine stays executing."""
+    def chose(self, target: Any) -> bool:
+        """Track ``target`` (a detection) as the object worked on; return True when it is the
+        one tried before. A different object after a failed attempt is the next object, at
+        attempt 1, and its recoveries are counted afresh."""
+        same = self.ledger.same_object(target.centroid)
+        if not same and self.ledger.attempt > 1:
+            self.ledger.attempt = 1
+            self.ledger.object += 1
+        if not same:
+            self.ledger.excluded = []
+            self.new_object()
+        self.ledger.target = target
+        return same
+
+    def placed(self) -> None:
+        """Record a success: the machine stays executing and the next object starts."""
         self.state = "executing"
+        self.ledger.next_object()
+
+    def apply(self, action: str, failed_grasp: Any = None) -> None:
+        """Update the bookkeeping for a recovery ``action``: ``skip_object`` gives the target
+        up; ``replan_excluding`` excludes ``failed_grasp`` (a pose); any other action on a
+        target is its next attempt."""
+        ledger = self.ledger
+        if action == "skip_object":
+            if ledger.target is not None:
+                ledger.skipped = [*ledger.skipped, ledger.target.centroid]
+            ledger.target = None
+            ledger.attempt = 1
+            ledger.object += 1
+            return
+        if action == "replan_excluding" and failed_grasp is not None:
+            ledger.excluded = [*ledger.excluded, failed_grasp]
+        if ledger.target is not None:
+            ledger.attempt += 1
 
     def decide(self, kind: str, attempts: int) -> Decision:
         """Return the recovery for a failure of ``kind`` on an object tried ``attempts`` times,

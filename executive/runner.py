@@ -18,6 +18,7 @@ import py_trees
 from .behaviours import keys
 from .behaviours.context import MissionContext
 from .behaviours.tree import build_root
+from .fault_seam import FaultSeam
 from .faults import FaultInjector, FaultSpec
 from .mission import Mission
 from .record.report import build_report
@@ -127,7 +128,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
         recovery=RecoveryMachine(dict(mission.recovery.table),
                                  mission.recovery.max_attempts_per_object,
                                  mission.recovery.max_failures),
-        injector=FaultInjector(mission.faults, seed + 7919), world_faults=world.faults,
+        faults=FaultSeam(FaultInjector(mission.faults, seed + 7919), world.faults),
         bins=bin_centres(), timeouts_s=mission.timeouts_s, rng=np.random.default_rng(seed + 1),
         log=record, set_deadline=lambda t: setattr(world, "deadline_s", t))
     tree.setup(context=context)

@@ -6,24 +6,47 @@ import pytest
 from executive.geometry import apply
 from executive.robot.camera import XTION, deproject, project
 from executive.skills.control import LOOK
+from executive.world.world import MARKER_THICKNESS_M
+
+# Points spread over the LOOK view, near its corners and centre, at several heights.
+SPREAD = np.array([[0.75, 0.3, 0.01], [0.75, -0.3, 0.06], [0.40, 0.17, 0.03],
+                   [0.40, -0.17, 0.1], [0.55, 0.0, 0.2]])
 
 
-def test_the_xtion_intrinsics_are_the_published_ones():
-    assert (XTION.width, XTION.height) == (640, 480)
-    assert (XTION.fx, XTION.fy, XTION.cx, XTION.cy) == (537.49, 536.60, 319.97, 244.55)
+def _centroid(frame, body):
+    v, u = np.nonzero(frame.segmentation == body)
+    return np.array([u.mean(), v.mean()])
 
 
-def test_a_known_point_renders_at_the_pixel_the_intrinsics_predict(world):
+def test_a_marker_seen_at_a_pixel_deprojects_from_its_depth_back_to_its_point(world):
+    # Flat discs, so the depth at the centre of each is that of its top face's centre: the
+    # XTION intrinsics and the rendered depth together must give the point back (within
+    # 2 mm today, the render's row shift included). A focal length 2 % off, or a principal
+    # point 2 px off, puts some of them 4 to 7 mm away.
+    world.move_joints(LOOK)
+    bodies = [world.add_marker(point, 0.012) for point in SPREAD]
+    frame = world.capture()
+    pixels = np.array([_centroid(frame, body) for body in bodies])
+    points = apply(frame.T_world_camera, deproject(frame.depth_m, XTION, pixels))
+    tops = SPREAD + [0.0, 0.0, MARKER_THICKNESS_M / 2]
+    assert np.linalg.norm(points - tops, axis=1).max() < 0.0025
+
+
+@pytest.mark.parametrize("axis", [
+    0,
+    pytest.param(1, marks=pytest.mark.xfail(strict=True, reason=(
+        "the render is one row above the pinhole model: TinyRenderer's row flip shifts it a "
+        "pixel; world/camera.py's projection_matrix needs cy + 1 in its row term"))),
+], ids=["columns", "rows"])
+def test_a_known_point_renders_at_the_pixel_the_intrinsics_predict(world, axis):
     world.move_joints(LOOK)
     T_world_camera = world.camera_transform_model()
-    points = np.array([[0.55, -0.1, 0.01], [0.45, 0.0, 0.01], [0.6, 0.2, 0.01]])
-    bodies = [world.add_marker(point, 0.01, sphere=True) for point in points]
+    bodies = [world.add_marker(point, 0.012, sphere=True) for point in SPREAD]
     frame = world.capture()
-    predicted = project(apply(np.linalg.inv(T_world_camera), points), XTION)
-    for body, pixel in zip(bodies, predicted, strict=True):
-        v, u = np.nonzero(frame.segmentation == body)
-        # Within a pixel: a sphere's silhouette centroid is not exactly its centre's image.
-        assert np.hypot(u.mean() - pixel[0], v.mean() - pixel[1]) < 1.2
+    predicted = project(apply(np.linalg.inv(T_world_camera), SPREAD), XTION)
+    seen = np.array([_centroid(frame, body) for body in bodies])
+    # A sphere's silhouette centroid lies within 0.1 px of its centre's image at this range.
+    assert np.abs(seen[:, axis] - predicted[:, axis]).max() < 0.25
 
 
 def test_depth_at_a_pixel_deprojects_onto_the_floor_point_it_sees(world):

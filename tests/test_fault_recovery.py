@@ -3,6 +3,7 @@ recovery table's transition is taken, retries stop at their bound, and every obj
 accounted for in the report."""
 
 import textwrap
+from collections import Counter
 
 import pytest
 
@@ -27,43 +28,61 @@ def _run(mission, *faults, **kw):
                                            **kw)).report
 
 
-@pytest.mark.parametrize("fault, transition", [
-    ("grasp.miss@1", "grasp.miss -> replan_excluding"),
-    ("grasp.slip@1", "grasp.slip -> replan_excluding"),
-    ("perceive.empty@1", "perceive.empty -> re_perceive"),
-    ("camera.depth_hole@1", "camera.depth_hole -> re_perceive"),
-    ("perceive.misclassify@1", "perceive.misclassify -> re_perceive"),
-    ("control.ik_fail@1", "control.ik_fail -> realign_base"),
-    ("control.base_error@1", "control.base_error -> realign_base"),
-    ("grasp.timeout@1", "grasp.timeout -> back_off_retry"),
+ENDING_FAILURES = Counter({"perceive.empty": 2})
+ENDING_RECOVERIES = Counter({"perceive.empty -> re_perceive": 1, "perceive.empty -> finish": 1})
+"""Every run ends so: the floor looks empty, the robot looks again, then finishes."""
+
+
+@pytest.mark.parametrize("fault, failures, recoveries, attempts", [
+    ("grasp.miss@1", {"grasp.miss": 1}, {"grasp.miss -> replan_excluding": 1}, 2),
+    ("grasp.slip@1", {"grasp.slip": 1}, {"grasp.slip -> replan_excluding": 1}, 2),
+    ("perceive.empty@1", {"perceive.empty": 1}, {"perceive.empty -> re_perceive": 1}, 1),
+    # @1 spoils the first look at every object: the final survey of the bare floor too.
+    ("camera.depth_hole@1", {"camera.depth_hole": 2}, {"camera.depth_hole -> re_perceive": 2},
+     1),
+    ("perceive.misclassify@1", {"perceive.misclassify": 1},
+     {"perceive.misclassify -> re_perceive": 1}, 1),
+    ("control.ik_fail@1", {"control.ik_fail": 1}, {"control.ik_fail -> realign_base": 1}, 1),
+    ("control.base_error@1", {"control.base_error": 1},
+     {"control.base_error -> realign_base": 1}, 1),
+    ("grasp.timeout@1", {"grasp.timeout": 1}, {"grasp.timeout -> back_off_retry": 1}, 2),
 ])
-def test_a_fault_is_detected_recovered_and_the_object_still_placed(one_object, fault,
-                                                                  transition):
+def test_a_fault_is_detected_recovered_and_the_object_still_placed(one_object, fault, failures,
+                                                                  recoveries, attempts):
     report = _run(one_object, fault)
-    kind = transition.split(" ->")[0]
-    assert report["failures_by_kind"].get(kind, 0) >= 1
-    assert report["recoveries"].get(transition, 0) >= 1
+    # The seeded run repeats exactly: the injected failure and its recovery, nothing else.
+    assert report["failures_by_kind"] == ENDING_FAILURES + Counter(failures)
+    assert report["recoveries"] == ENDING_RECOVERIES + Counter(recoveries)
     (obj,) = report["objects"]
-    assert obj["fate"] == "placed" and obj["bin"] == "box"
+    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", attempts)
     assert report["status"] == "success"
 
 
-def test_a_drop_in_transport_is_detected_and_the_object_accounted_for(one_object):
+def test_a_drop_in_transport_is_detected_and_the_object_picked_up_again_until_placed(
+        one_object):
     report = _run(one_object, "transport.drop@1")
-    # The injected drop, and any real one from wherever the object fell, look again.
-    assert report["recoveries"].get("transport.drop -> re_perceive", 0) >= 1
-    assert report["failures_by_kind"]["transport.drop"] == report["recoveries"][
-        "transport.drop -> re_perceive"]
+    # Each drop is detected and the robot looks again. @1 fires on the first carry of every
+    # object, and a box that fell more than SAME_OBJECT_M from where it was seen counts as a
+    # new object: four injected drops, until it falls near enough to be the same object, whose
+    # second carry (the fifth grasp) gets it to its bin.
+    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"transport.drop": 4})
+    assert report["recoveries"] == ENDING_RECOVERIES + Counter(
+        {"transport.drop -> re_perceive": 4})
     (obj,) = report["objects"]
-    assert obj["fate"] in ("placed", "failed") and obj["attempts"] >= 1
+    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", 5)
+    assert report["status"] == "success"
 
 
 def test_retries_stop_at_their_bound_and_the_object_is_given_up(one_object):
     report = _run(one_object, "grasp.miss:1.0")
     (obj,) = report["objects"]
-    assert obj["fate"] == "failed"
-    assert obj["attempts"] <= one_object.recovery.max_attempts_per_object
-    assert report["recoveries"]["grasp.miss -> skip_object"] == 1
+    assert obj["fate"] == "failed" and obj["bin"] is None
+    assert obj["attempts"] == one_object.recovery.max_attempts_per_object == 4
+    # Up the grasp.miss ladder: replan twice, back off once, then skip.
+    assert report["recoveries"] == ENDING_RECOVERIES + Counter({
+        "grasp.miss -> replan_excluding": 2, "grasp.miss -> back_off_retry": 1,
+        "grasp.miss -> skip_object": 1})
+    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"grasp.miss": 4})
     assert report["status"] == "success"  # the mission goes on and finishes
 
 
@@ -74,4 +93,7 @@ def test_an_aborted_mission_still_accounts_for_every_object(tmp_path):
     report = _run(load_mission(path), "grasp.miss@1")
     assert report["status"] == "failure"
     assert {o["id"] for o in report["objects"]} == {"battery_box_1", "glue_tube_1"}
-    assert sorted(o["fate"] for o in report["objects"]) == ["failed", "left"]
+    # The nearer glue tube is tried first; its injected miss is the one failure allowed.
+    fates = {o["id"]: (o["fate"], o["attempts"]) for o in report["objects"]}
+    assert fates == {"glue_tube_1": ("failed", 1), "battery_box_1": ("left", 0)}
+    assert report["recoveries"] == {"grasp.miss -> abort": 1}

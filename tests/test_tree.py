@@ -5,7 +5,7 @@ import pytest
 from py_trees.common import Access, Status
 
 from executive.behaviours import keys
-from executive.behaviours.recover import Recover
+from executive.behaviours.recover import BACK_OFF_M, Recover
 from executive.behaviours.tree import build_root
 from executive.recovery import RecoveryMachine, Rung
 
@@ -101,7 +101,7 @@ def test_back_off_retry_backs_the_base_away_first():
     tree, context = _tree(["success", "success", "perceive.empty", "perceive.empty"],
                           ["grasp.collision"], machine)
     _tick_to_end(tree)
-    assert context.retreats[0] > 0.1
+    assert context.retreats[0] == BACK_OFF_M == 0.25
 
 
 def test_an_abort_ends_the_tree_in_failure():

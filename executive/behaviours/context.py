@@ -1,5 +1,5 @@
 """What every behaviour of a mission shares: the robot, the skills' models, the recovery
-machine, the fault injector, the trial log and the stage time budgets."""
+machine, the fault seam, the trial log and the stage time budgets."""
 
 from __future__ import annotations
 
@@ -8,14 +8,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..faults import FaultInjector
+from ..fault_seam import FaultSeam
 from ..recovery import RecoveryMachine
 from ..robot.contract import RobotInterface
 from ..skills.classify import AppearanceClassifier
 from ..skills.control import Controller
 from ..skills.grasping import GraspPlanner
 from ..skills.stages.home import release_and_retreat
-from ..world.faults import WorldFaults
 
 
 @dataclass
@@ -31,15 +30,12 @@ class MissionContext:
     planner: GraspPlanner
     controller: Controller
     recovery: RecoveryMachine
-    injector: FaultInjector
-    world_faults: WorldFaults
+    faults: FaultSeam
     bins: dict[str, tuple[float, float]]
     timeouts_s: dict[str, float]
     rng: np.random.Generator
     log: Callable[[dict], None] = lambda record: None
     stage_times: dict[str, list[float]] = field(default_factory=dict)
-    stage_runs: dict[tuple[int, str], int] = field(default_factory=dict)
-    """How many times each stage has run on each object (by object index)."""
     set_deadline: Callable[[float | None], None] = lambda t: None
     retreat: Callable[[float], None] | None = None
     """Release, back off by the given distance and go home; by default the return stage's."""

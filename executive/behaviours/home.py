@@ -17,11 +17,8 @@ class ReturnHome(Stage):
     def run(self) -> dict:
         ctx = self.context
         return_home(ctx.robot)
-        ctx.recovery.object_placed()
-        self.bb.set(keys.OBJECT, self.bb.get(keys.OBJECT) + 1)
-        self.bb.set(keys.ATTEMPT, 1)
-        self.bb.set(keys.EXCLUDED, [])
-        self.bb.set(keys.TARGET, None)
+        ctx.recovery.placed()
+        keys.publish(self.bb, ctx.recovery.ledger)
         return {}
 
     def describe(self, outputs: dict) -> str:

@@ -24,6 +24,16 @@ ALL = (SCENE, TARGET, CANDIDATE, CANDIDATES, FAILURE, EXCLUDED, SKIPPED, ATTEMPT
        FINISHED, ABORTED, HELD_WIDTH)
 
 
+def publish(client: py_trees.blackboard.Client, ledger) -> None:
+    """Write the recovery machine's per-object bookkeeping (a ``recovery.ObjectLedger``) to
+    the blackboard: the one place OBJECT, ATTEMPT, TARGET, EXCLUDED and SKIPPED are set."""
+    client.set(OBJECT, ledger.object)
+    client.set(ATTEMPT, ledger.attempt)
+    client.set(TARGET, ledger.target)
+    client.set(EXCLUDED, ledger.excluded)
+    client.set(SKIPPED, ledger.skipped)
+
+
 def attach(behaviour: py_trees.behaviour.Behaviour, access: Access = Access.WRITE,
            names: Iterable[str] = ALL) -> py_trees.blackboard.Client:
     """Return a blackboard client for ``behaviour`` with ``names`` registered for ``access``."""

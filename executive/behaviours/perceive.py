@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from ..robot.site import CLASSES
-from ..skills.stages.perceive import Scene, look
+from ..skills.stages.perceive import look
 from . import keys
 from .stage import Stage
 
@@ -20,11 +19,7 @@ class Perceive(Stage):
         ctx = self.context
         skipped = self.bb.get(keys.SKIPPED) if self.bb.exists(keys.SKIPPED) else []
         scene = look(ctx.robot, ctx.classifier, ctx.rng, ignore=skipped)
-        if self.take_injected("perceive.misclassify"):
-            # A fault on purpose: every label is shifted to the next class.
-            wrong = tuple(d.with_label(CLASSES[(CLASSES.index(d.label) + 1) % len(CLASSES)],
-                                       d.confidence) for d in scene.detections)
-            scene = Scene(wrong, scene.observation)
+        scene = self.spoil(scene)
         self.bb.set(keys.SCENE, scene)
         return {"detections": [{"centroid": d.centroid.round(4).tolist(), "label": d.label,
                                 "confidence": round(d.confidence, 3),

@@ -68,17 +68,6 @@ class Recover(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
     def _apply(self, action: str) -> None:
-        target = self.bb.get(keys.TARGET) if self.bb.exists(keys.TARGET) else None
-        if action == "skip_object":
-            if target is not None:
-                self.bb.set(keys.SKIPPED, [*self.bb.get(keys.SKIPPED), target.centroid])
-            self.bb.set(keys.TARGET, None)
-            self.bb.set(keys.ATTEMPT, 1)
-            self.bb.set(keys.OBJECT, self.bb.get(keys.OBJECT) + 1)
-            return
-        if action == "replan_excluding" and self.bb.exists(keys.CANDIDATE):
-            candidate = self.bb.get(keys.CANDIDATE)
-            if candidate is not None:
-                self.bb.set(keys.EXCLUDED, [*self.bb.get(keys.EXCLUDED), candidate.pose])
-        if target is not None:
-            self.bb.set(keys.ATTEMPT, self.bb.get(keys.ATTEMPT) + 1)
+        candidate = self.bb.get(keys.CANDIDATE) if self.bb.exists(keys.CANDIDATE) else None
+        self.context.recovery.apply(action, None if candidate is None else candidate.pose)
+        keys.publish(self.bb, self.context.recovery.ledger)

@@ -45,6 +45,15 @@ class Stage(py_trees.behaviour.Behaviour):
         """Do the stage's work; return the observable outputs to log. Each stage defines it."""
         return {}
 
+    def skip_reason(self) -> str | None:
+        """Return why the stage has nothing to do this time (it then succeeds at once), or
+        None when it runs."""
+        return None
+
+    def spoil(self, value: object) -> object:
+        """Return the skill's result as an injected skill fault armed on it leaves it."""
+        return self.context.faults.at(self.stage, "result", value)
+
     def describe(self, outputs: dict) -> str:
         """Return the feedback message for a success."""
         return "done"
@@ -63,19 +72,18 @@ class Stage(py_trees.behaviour.Behaviour):
         assert ctx is not None, f"{self.name}: setup(context=...) was not called"
         entered = time.perf_counter()
         attempt = self.bb.get(keys.ATTEMPT) if self.bb.exists(keys.ATTEMPT) else 1
-        # Faults count this stage's runs on the current object: grasp.miss@1 spoils the first
-        # grasp of every object, perceive.empty@1 its first look.
-        runs = (self._object(), self.stage)
-        ctx.stage_runs[runs] = ctx.stage_runs.get(runs, 0) + 1
-        fired = ctx.injector.firing(self.stage, ctx.stage_runs[runs])
-        for name in fired:
-            self._arm(name)
+        fired = ctx.faults.arm(self.stage, self._object())
         started_s, wall = ctx.robot.time_s, time.perf_counter()
         ctx.set_deadline(started_s + ctx.timeouts_s.get(self.stage, 600.0))
         record: dict = {"type": "stage", "stage": self.stage, "attempt": attempt,
                         "object": self._object(), "faults": fired}
         try:
-            outputs = self.run()
+            skipped = self.skip_reason()
+            if skipped is None:
+                ctx.faults.at(self.stage, "start")
+                outputs = self.run()
+            else:
+                outputs = {"skipped": skipped}
             status, record["outcome"] = Status.SUCCESS, "success"
             record["outputs"] = outputs
             self.feedback_message = self.describe(outputs)
@@ -88,7 +96,7 @@ class Stage(py_trees.behaviour.Behaviour):
             status = self._fail(record, f"{self.stage}.timeout", str(err))
         finally:
             ctx.set_deadline(None)
-            ctx.world_faults.clear()
+            ctx.faults.disarm()
         record["sim_s"] = ctx.robot.time_s - started_s
         record["compute_ms"] = 1e3 * (time.perf_counter() - wall)
         record["t_s"] = ctx.robot.time_s
@@ -105,23 +113,6 @@ class Stage(py_trees.behaviour.Behaviour):
         self.bb.set(keys.FAILURE, (kind, message, self.stage))
         self.feedback_message = f"{kind}: {message}"
         return Status.FAILURE
-
-    def _arm(self, fault: str) -> None:
-        from ..faults import WORLD_FAULT_OF
-
-        if fault in WORLD_FAULT_OF:
-            self.context.world_faults.arm(WORLD_FAULT_OF[fault][1])
-        elif fault.endswith(".timeout"):
-            self.context.world_faults.arm("stall")
-        else:
-            self.injected = fault  # a skill-level fault: the stage's run() applies it
-
-    def take_injected(self, fault: str) -> bool:
-        """Return True (once) when the skill-level ``fault`` fired for this attempt."""
-        if getattr(self, "injected", None) == fault:
-            self.injected = None
-            return True
-        return False
 
     def _object(self) -> int:
         return self.bb.get(keys.OBJECT) if self.bb.exists(keys.OBJECT) else 0

@@ -15,11 +15,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 from py_trees.common import Access, Status
 from py_trees.composites import Selector, Sequence
 from py_trees.decorators import Repeat
 
+from ..recovery import ObjectLedger
 from . import keys
 from .align import AlignCylinder
 from .choose import ChooseNearest
@@ -37,16 +40,23 @@ STAGE_BEHAVIOURS = (Perceive, ChooseNearest, PlanGrasp, AlignCylinder, Grasp, Ve
 
 
 class Start(py_trees.behaviour.Behaviour):
-    """Writes the blackboard's starting values. Always SUCCESS."""
+    """Writes the blackboard's starting values: the recovery machine's ledger (a fresh one
+    without a mission context) and the mission's flags. Always SUCCESS."""
 
     def __init__(self, name: str = "start") -> None:
         super().__init__(name)
         self.bb = keys.attach(self)
+        self.ledger = ObjectLedger()
+
+    def setup(self, **kwargs: Any) -> None:
+        """Take the recovery machine's ledger from the mission context (``context=``)."""
+        if "context" in kwargs:
+            self.ledger = kwargs["context"].recovery.ledger
 
     def update(self) -> Status:
-        for key, value in ((keys.EXCLUDED, []), (keys.SKIPPED, []), (keys.ATTEMPT, 1),
-                           (keys.OBJECT, 1), (keys.FINISHED, False), (keys.ABORTED, False),
-                           (keys.FAILURE, None), (keys.TARGET, None), (keys.CANDIDATE, None)):
+        keys.publish(self.bb, self.ledger)
+        for key, value in ((keys.FINISHED, False), (keys.ABORTED, False),
+                           (keys.FAILURE, None), (keys.CANDIDATE, None)):
             self.bb.set(key, value)
         self.feedback_message = "blackboard ready"
         return Status.SUCCESS

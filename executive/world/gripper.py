@@ -10,7 +10,7 @@ import numpy as np
 import pybullet as p
 
 from ..robot.hsr import ARC_JOINTS, FINGER_JOINTS
-from .faults import MISS_RAISE_M, SLIPPERY_FRICTION, WorldFaults
+from .faults import SLIPPERY_FRICTION, WorldFaults
 from .physics import TIME_STEP_S
 from .robot import Robot
 
@@ -34,8 +34,7 @@ tipping over (a 2 cm cube, jaws square to it: held 9 of 10 slow closes, 2 of 10 
 
 class Gripper:
     """The parallel-jaw hand. Mixed into World, which sets the attributes below and supplies
-    ``step``, ``move_joints``, ``measured_joints``, ``measured_gripper_width``,
-    ``add_step_hook`` and ``truth``."""
+    ``step``, ``_latency``, ``measured_gripper_width``, ``add_step_hook`` and ``truth``."""
 
     client: int
     robot: Robot
@@ -58,11 +57,8 @@ class Gripper:
         self._latency()
         half = float(np.clip(width_m / 2, 0.0, 0.0675))
         closing_to_grasp = width_m < 0.005
-        if closing_to_grasp and self.faults.take("miss"):
-            # The hand rises unseen: the lift encoder keeps reading the old command.
-            self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + MISS_RAISE_M})
-            self._joint_offsets["arm_lift"] += MISS_RAISE_M
-            follow_surface = False  # the fault is a hand that closes high, so keep it there
+        if closing_to_grasp:
+            follow_surface = self.faults.on_grasp_close(self, follow_surface)
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
         self.robot.anchor_grip(closing_to_grasp)
         opening = 2 * half > self.robot.gripper_width()

@@ -12,6 +12,9 @@ which the jaw-arc effect drives so that the finger tips follow an arc as the jaw
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +27,9 @@ from ..robot.hsr import (
     JOINT_LIMITS,
     TCP_FROM_PALM_M,
 )
+
+_process_urdf: Path | None = None
+"""Where this process wrote the URDF, once it has."""
 
 
 @dataclass(frozen=True)
@@ -128,8 +134,29 @@ def hsr_urdf() -> str:
 
 
 def write_hsr_urdf(folder: Path | None = None) -> Path:
-    """Write the URDF to ``folder`` (a fresh temporary folder by default) and return its path."""
-    folder = Path(folder) if folder is not None else Path(tempfile.mkdtemp(prefix="hsr_"))
+    """Write the URDF to ``folder`` and return its path.
+
+    Without ``folder`` the URDF is written once per process, into a temporary folder removed
+    when the process exits, and every later call returns that path (the text never changes).
+    A forked process reuses its parent's file while it exists.
+    """
+    global _process_urdf
+    if folder is not None:
+        return _write(Path(folder))
+    if _process_urdf is None or not _process_urdf.exists():
+        temporary = Path(tempfile.mkdtemp(prefix="hsr_"))
+        atexit.register(_remove, temporary, os.getpid())
+        _process_urdf = _write(temporary)
+    return _process_urdf
+
+
+def _write(folder: Path) -> Path:
     path = folder / "hsr.urdf"
     path.write_text(hsr_urdf())
     return path
+
+
+def _remove(folder: Path, owner_pid: int) -> None:
+    # A forked child inherits the exit handlers: only the process that made the folder removes it.
+    if os.getpid() == owner_pid:
+        shutil.rmtree(folder, ignore_errors=True)

@@ -11,7 +11,7 @@ from ..geometry import compose_planar
 from ..robot.errors import MotionTimeout
 from ..robot.hsr import BASE_JOINTS, FINGER_JOINTS, JOINT_LIMITS
 from ..robot.tracker import BaseTracker
-from .faults import BASE_ERROR_M, STALL_S, WorldFaults
+from .faults import WorldFaults
 from .physics import TIME_STEP_S
 from .reality import Reality
 from .robot import MAX_ACCELERATION, MAX_VELOCITY, Robot
@@ -32,7 +32,7 @@ def trajectory_duration(delta: np.ndarray, v_max: np.ndarray, a_max: np.ndarray)
 
 class Motion:
     """Arm, head, torso and base motion. Mixed into World, which sets the attributes below and
-    supplies ``step``, ``wait``, ``held_objects`` (through ``truth``) and ``make_slippery``."""
+    supplies ``step``, ``wait``, ``measured_joints`` and ``contact_force``."""
 
     robot: Robot
     reality: Reality
@@ -58,10 +58,7 @@ class Motion:
         have not arrived after ``timeout_s``.
         """
         self._latency()
-        commanded = dict(targets)
-        lifting = commanded.get("arm_lift", -1.0) > self.robot.position("arm_lift") + 0.05
-        if lifting and self.faults.take("slip"):
-            self.make_slippery()
+        commanded = self.faults.on_joint_command(self, dict(targets))
         if "arm_lift" in commanded:
             commanded.setdefault("torso_lift", commanded["arm_lift"] / 2)
         reached = {j: float(np.clip(q, *JOINT_LIMITS[j]))
@@ -74,6 +71,12 @@ class Motion:
         return self._follow(reached, timeout_s, tolerance,
                             lambda: self.contact_force() > stop_force_n)
 
+    def raise_lift_unseen(self, rise_m: float) -> None:
+        """Raise the arm lift by ``rise_m`` while its encoder keeps reading the old command
+        (a fault). Raises MotionTimeout."""
+        self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + rise_m})
+        self._joint_offsets["arm_lift"] += rise_m
+
     def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
         """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
 
@@ -83,10 +86,7 @@ class Motion:
         self._latency()
         delta = np.asarray(delta, dtype=float)
         executed = self.reality.base_motion(delta, self._motion_rng)
-        if self.truth.held_objects() and self.faults.take("drop"):
-            self.make_slippery()
-        if self.faults.take("base_error"):
-            executed = executed + np.array([0.0, BASE_ERROR_M, 0.0])
+        executed = self.faults.on_base_motion(self, executed)
         goal = compose_planar(self.robot.base_pose(), executed)
         current_yaw = self.robot.position("base_yaw")
         goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
@@ -135,8 +135,6 @@ class Motion:
 
     def _latency(self) -> None:
         """Hold a command up for the reality's latency before it acts."""
-        delay = self.reality.latency_s(self._motion_rng)
-        if self.faults.take("stall"):
-            delay += STALL_S
+        delay = self.faults.on_latency(self, self.reality.latency_s(self._motion_rng))
         if delay > 0:
             self.wait(delay)

@@ -44,18 +44,21 @@ class Sensing:
         T_model = self.camera_transform_model()
         T_true = self.reality.camera_pose(T_model)
         light = self.reality.light_direction(np.array([0.4, -0.3, 1.0]))
-        if self.faults.take("empty_view"):
-            frame = self._render_without_objects(T_true, tuple(light))
-        else:
-            frame = render(self.client, self.intrinsics, T_true, self.time_s, tuple(light))
+        frame = self.faults.on_capture(self, self.render_frame)(T_true, tuple(light))
         depth = self.reality.depth(frame.depth_m, self.intrinsics, self._noise_rng)
-        if self.faults.take("depth_hole"):
-            h, w = depth.shape
-            depth[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4] = 0.0
+        depth = self.faults.on_depth(self, depth)
         rgb = self.reality.rgb(frame.rgb, self._noise_rng)
         return Frame(rgb, depth, frame.segmentation, self.intrinsics, T_model, self.time_s)
 
-    def _render_without_objects(self, T_world_camera: np.ndarray, light) -> Frame:
+    def render_frame(self, T_world_camera: np.ndarray,
+                     light: tuple[float, float, float]) -> Frame:
+        """Return the frame rendered from ``T_world_camera`` (no sensor effects), now."""
+        return render(self.client, self.intrinsics, T_world_camera, self.time_s, light)
+
+    def render_without_objects(self, T_world_camera: np.ndarray,
+                               light: tuple[float, float, float]) -> Frame:
+        """Return the frame rendered from ``T_world_camera`` with every object out of sight
+        (moved far below the floor for the render, then put back)."""
         poses = {b: p.getBasePositionAndOrientation(b, physicsClientId=self.client)
                  for b in self.objects}
         for body, (position, orientation) in poses.items():
