@@ -33,7 +33,7 @@ ENDING_RECOVERIES = Counter({"perceive.empty -> re_perceive": 1, "perceive.empty
 """Every run ends so: the floor looks empty, the robot looks again, then finishes."""
 
 
-@pytest.mark.parametrize("fault, failures, recoveries, attempts", [
+CASES = [
     ("grasp.miss@1", {"grasp.miss": 1}, {"grasp.miss -> replan_excluding": 1}, 2),
     ("grasp.slip@1", {"grasp.slip": 1}, {"grasp.slip -> replan_excluding": 1}, 2),
     ("perceive.empty@1", {"perceive.empty": 1}, {"perceive.empty -> re_perceive": 1}, 1),
@@ -46,7 +46,12 @@ ENDING_RECOVERIES = Counter({"perceive.empty -> re_perceive": 1, "perceive.empty
     ("control.base_error@1", {"control.base_error": 1},
      {"control.base_error -> realign_base": 1}, 1),
     ("grasp.timeout@1", {"grasp.timeout": 1}, {"grasp.timeout -> back_off_retry": 1}, 2),
-])
+]
+"""Fault, the failures and recoveries it adds to the ending, the grasps the box takes."""
+
+
+@pytest.mark.parametrize("fault, failures, recoveries, attempts", CASES,
+                         ids=[case[0] for case in CASES])
 def test_a_fault_is_detected_recovered_and_the_object_still_placed(one_object, fault, failures,
                                                                   recoveries, attempts):
     report = _run(one_object, fault)

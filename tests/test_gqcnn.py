@@ -9,9 +9,10 @@ from executive.cli import main
 from executive.robot.camera import XTION
 from executive.skills.classify import ModelFileError
 from executive.skills.grasping.cem import CrossEntropyPolicy
+from executive.skills.grasping.depth_frame import DepthFrame
 from executive.skills.grasping.gqcnn import CROP_PX, GQCNN, TrainedGQCNN
 from executive.skills.grasping.policies import POLICIES, policy_named
-from executive.skills.grasping.sampler import DepthFrame, HeightOffsetSampler
+from executive.skills.grasping.sampler import HeightOffsetSampler
 from executive.world.oracle.heap import Heap, heap_objects, look_at
 from executive.world.reality import load_reality, reality_path
 

@@ -6,16 +6,10 @@ import pytest
 
 from executive.robot.camera import XTION, project
 from executive.skills.control import GraspPose
+from executive.skills.grasping.depth_frame import DepthFrame, Edges, image_grasps, outline_edges
 from executive.skills.grasping.gqcnn import CROP_PX, crops
 from executive.skills.grasping.planner import MIN_TCP_HEIGHT_M
-from executive.skills.grasping.sampler import (
-    DepthFrame,
-    DepthOffsetSampler,
-    Edges,
-    HeightOffsetSampler,
-    image_grasps,
-    outline_edges,
-)
+from executive.skills.grasping.sampler import DepthOffsetSampler, HeightOffsetSampler
 from executive.world.catalogue.shapes import box, make_spec
 from executive.world.oracle.grasp_truth import REASONS, judge
 from executive.world.oracle.heap import Heap, look_at

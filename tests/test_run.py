@@ -40,6 +40,9 @@ def test_both_objects_go_to_the_bins_of_their_classes(recorded):
     report = recorded[0].report
     assert report["placed_correct"] == 2 and report["status"] == "success"
     assert {o["bin"] for o in report["objects"]} == {"tube", "box"}
+    # Seed 5 repeats exactly: each at its first grasp; no failure but the empty floor at the end.
+    assert [o["attempts"] for o in report["objects"]] == [1, 1] and report["attempts"] == 2
+    assert report["failures_by_kind"] == {"perceive.empty": 2}
 
 
 def test_the_same_mission_and_seed_give_the_same_outcome(recorded, mission_path):
@@ -60,7 +63,7 @@ def test_the_trial_log_has_a_versioned_header_and_a_record_per_stage_attempt(rec
     for record in stages:
         assert {"stage", "attempt", "outcome", "sim_s", "compute_ms", "truth"} <= set(record)
     grasp = next(r for r in stages if r["stage"] == "grasp")
-    assert grasp["truth"]["object"] in ("glue_tube_1", "connector_box_1")
+    assert grasp["truth"]["object"] == "connector_box_1"  # seed 5 clears the box first
     assert "object" not in grasp.get("outputs", {})  # truth stays under 'truth'
 
 
@@ -131,6 +134,10 @@ def test_dex_net_mm_clears_the_workspace(tmp_path):
 
 def test_the_dex_net_4_baseline_plans_the_mission_grasps(tmp_path):
     run = _one_object_mission(tmp_path, "dexnet4")
-    assert run.report["status"] == "success" and run.report["attempts"] >= 1
+    # Seed 3: its first grasp slips out on the lift; the replanned one carries the pipe home.
+    assert run.report["status"] == "success" and run.report["attempts"] == 2
+    assert run.report["failures_by_kind"] == {"grasp.slip": 1, "perceive.empty": 2}
+    (obj,) = run.report["objects"]
+    assert (obj["fate"], obj["bin"]) == ("placed", "tube")
     log = (tmp_path / "log.jsonl").read_text()
     assert '"planner": "dexnet4"' in log and '"planner": "pca"' not in log

@@ -12,6 +12,7 @@ from executive.behaviours import keys
 from executive.behaviours.context import MissionContext
 from executive.behaviours.stage import Stage
 from executive.behaviours.tree import build_root
+from executive.fault_seam import FaultSeam
 from executive.faults import FaultInjector, parse_fault
 from executive.recovery import RecoveryMachine
 from executive.robot.errors import DeadlineExceeded, MotionTimeout
@@ -63,7 +64,7 @@ def overrun(stage):
 
 class FakeSkillStage(Stage):
     """A stage whose skill is fake (on purpose): each run() plays the next scripted act and
-    notes what was armed and injected while it ran."""
+    notes what was armed in the world and the deadline while it ran."""
 
     stage = "grasp"
     title = "fake grasp"
@@ -75,8 +76,8 @@ class FakeSkillStage(Stage):
 
     def run(self):
         ctx = self.context
-        self.seen.append({"armed": set(ctx.world_faults.armed), "deadline_s": ctx.robot.deadline_s,
-                          "ik_fail": self.take_injected("control.ik_fail")})
+        self.seen.append({"armed": set(ctx.faults.world.armed),
+                          "deadline_s": ctx.robot.deadline_s})
         return self.script.pop(0)(self)
 
     def describe(self, outputs):
@@ -109,10 +110,10 @@ def _context(faults=()):
     clock = ScriptedClock()
     records, retreats = [], []
     context = MissionContext(
-        robot=clock, classifier=None, planner=None, controller="cylinder",
-        recovery=RecoveryMachine(),
-        injector=FaultInjector(tuple(parse_fault(f) for f in faults), seed=0),
-        world_faults=WorldFaults(), bins=bin_centres(), timeouts_s={"grasp": GRASP_BUDGET_S},
+        robot=clock, classifier=None, planner=None, controller=None, recovery=RecoveryMachine(),
+        faults=FaultSeam(FaultInjector(tuple(parse_fault(f) for f in faults), seed=0),
+                         WorldFaults()),
+        bins=bin_centres(), timeouts_s={"grasp": GRASP_BUDGET_S},
         rng=np.random.default_rng(0), log=records.append, set_deadline=clock.set_deadline,
         retreat=retreats.append)
     return context, records, retreats
@@ -251,11 +252,11 @@ def test_a_fault_at_1_is_armed_on_the_first_run_on_each_object_only(writer, faul
     for obj in (1, 1, 2):
         writer.set(keys.OBJECT, obj)
         statuses.append(_run_once(tree))
-        assert context.world_faults.armed == set()  # disarmed when the stage ends
+        assert context.faults.world.armed == set()  # disarmed when the stage ends
     assert statuses == [Status.FAILURE, Status.SUCCESS, Status.SUCCESS]
     assert [s["armed"] for s in stage.seen] == [{world_fault}, set(), {world_fault}]
     assert [r["faults"] for r in records] == [[fault[:-2]], [], [fault[:-2]]]
-    assert context.stage_runs == {(1, stage.stage): 2, (2, stage.stage): 1}
+    assert context.faults.stage_runs == {(1, stage.stage): 2, (2, stage.stage): 1}
 
 
 def test_a_fault_for_another_stage_is_not_armed(writer):
@@ -267,15 +268,42 @@ def test_a_fault_for_another_stage_is_not_armed(writer):
     assert stage.seen[0]["armed"] == set() and records[0]["faults"] == []
 
 
-def test_a_skill_level_fault_is_handed_to_the_stages_run_once(writer):
+def test_a_skill_fault_at_the_stages_start_fails_its_first_run_before_the_skill_runs(writer):
     writer.set(keys.OBJECT, 1)
+    writer.set(keys.FAILURE, None)
     context, records, _ = _context(["control.ik_fail@1"])
     stage = FakeAlignStage([succeed, succeed])
     tree = _tree(stage, context)
-    assert [_run_once(tree) for _ in range(2)] == [Status.SUCCESS, Status.SUCCESS]
-    assert [s["ik_fail"] for s in stage.seen] == [True, False]
-    assert [s["armed"] for s in stage.seen] == [set(), set()]  # nothing armed in the world
-    assert [r["faults"] for r in records] == [["control.ik_fail"], []]
+    assert _tick(tree)[0] == Status.RUNNING
+    message = "no joint solution reaches the grasp (injected fault)"
+    assert _tick(tree) == (Status.FAILURE, f"control.ik_fail: {message}")
+    assert stage.seen == []  # the fake skill was not called
+    assert writer.get(keys.FAILURE) == ("control.ik_fail", message, "align")
+    assert _run_once(tree) == Status.SUCCESS  # the second run on the object is not spoiled
+    assert len(stage.seen) == 1 and stage.seen[0]["armed"] == set()  # nothing in the world
+    assert [(r["outcome"], r["faults"]) for r in records] == [
+        ("failure", ["control.ik_fail"]), ("success", [])]
+
+
+class SkippingStage(FakeSkillStage):
+    """A fake stage (on purpose) with nothing to do."""
+
+    def skip_reason(self):
+        return "nothing to carry"
+
+    def describe(self, outputs):
+        return f"skipped: {outputs['skipped']}"
+
+
+def test_a_stage_with_nothing_to_do_succeeds_without_running_its_skill():
+    context, records, _ = _context()
+    stage = SkippingStage([miss])
+    tree = _tree(stage, context)
+    assert _tick(tree) == (Status.RUNNING, "starting")
+    assert _tick(tree) == (Status.SUCCESS, "skipped: nothing to carry")
+    assert stage.seen == [] and stage.script == [miss]
+    assert records[0]["outcome"] == "success"
+    assert records[0]["outputs"] == {"skipped": "nothing to carry"}
 
 
 # -- the declutter tree's composition, node by node and tick by tick ---------------------------

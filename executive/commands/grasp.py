@@ -17,7 +17,7 @@ EXIT_BAD_INPUT = 2
 
 def cmd_dataset(args: argparse.Namespace) -> int:
     """Generate labelled grasps; print the dataset's description."""
-    from ..experiments.pool import RayMissing
+    from ..pool import RayMissing
     from ..training.grasp_dataset import generate
 
     try:
@@ -78,8 +78,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     """Plan a grasp on a recorded frame; print it and the next candidates, draw them."""
     from ..skills.classify import ModelFileError
     from ..skills.grasping import NoGrasp
+    from ..skills.grasping.depth_frame import sampling_region
     from ..skills.grasping.recorded import FrameError, describe, draw, read_frame
-    from ..skills.grasping.sampler import sampling_region
 
     try:
         recorded = read_frame(Path(args.depth), args.intrinsics,

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..faults import FaultSpec
-from .pool import map_tasks
+from ..pool import map_tasks
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..pool import map_tasks
 from ..robot.errors import MotionTimeout
 from ..robot.observation import Observation
 from ..skills.classify import AppearanceClassifier
@@ -34,7 +35,6 @@ from ..world.catalogue.objects import BENCHMARK
 from ..world.reality import load_reality, reality_path
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
-from .pool import map_tasks
 
 PLACE_X_M = (0.60, 0.75)
 PLACE_Y_M = (-0.12, 0.12)

@@ -15,13 +15,13 @@ import cv2
 import numpy as np
 
 from ..geometry import apply
+from ..pool import map_tasks
 from ..robot.camera import deproject
 from ..robot.site import workspace_bounds
 from ..skills.control import CONTROLLERS, READY, Controller, GraspPose
 from ..world.reality import Reality
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
-from .pool import map_tasks
 
 MARKER_RADIUS_M = 0.015
 TARGET_Z_M = 0.03

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..pool import map_tasks
 from ..robot.camera import XTION
 from ..robot.errors import MotionTimeout
 from ..robot.hsr import MAX_THROW_M
@@ -21,7 +22,8 @@ from ..skills import control
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import GraspCandidate
-from ..skills.grasping.sampler import DepthFrame, HeightOffsetSampler, fill_holes, sampling_region
+from ..skills.grasping.depth_frame import DepthFrame, fill_holes, sampling_region
+from ..skills.grasping.sampler import HeightOffsetSampler
 from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
 from ..skills.stages.verify import verify_lift
 from ..world.oracle.grasp_truth import REASONS, judge, robust_quality
@@ -29,7 +31,6 @@ from ..world.oracle.heap import Heap, camera_pose, heap_objects
 from ..world.reality import NOMINAL, load_reality, reality_path
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
-from .pool import map_tasks
 
 HEAP_OFFSET_XY = np.array([0.8, 0.0])
 """Where the heap is rebuilt, in front of the robot at home."""

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from ..skills.control import GraspPose, carry_over, go_to, lift, reach
+from ..skills.control import CONTROLLERS, GraspPose, carry_over, go_to, lift
 from ..world.catalogue.objects import by_id
 from ..world.reality import Reality
 from ..world.simulated_robot import SimulatedRobot
@@ -26,7 +26,8 @@ def pick_and_place(world: World) -> bool:
     lo, hi = truth.object_aabb(body)
     robot.command_gripper(0.135)
     # Placed at yaw 0, the battery box is narrowest across y.
-    reach(robot, "cylinder", GraspPose(x, y, max(0.5 * (hi[2] - lo[2]), 0.01), np.pi / 2))
+    grasp = GraspPose(x, y, max(0.5 * (hi[2] - lo[2]), 0.01), np.pi / 2)
+    CONTROLLERS["cylinder"].reach(robot, grasp)
     robot.command_gripper(0.0)
     lift(robot, 0.3)
     target_bin = next(b for b in world.bins if b.cls == truth.spec(body).cls)

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..experiments.pool import map_tasks
+from ..pool import map_tasks
 from ..robot.site import CLASSES, workspace_bounds
 from ..skills.classify import AppearanceClassifier, build_network, features
 from ..skills.control import LOOK

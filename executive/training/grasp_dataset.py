@@ -18,16 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..experiments.pool import map_tasks
+from ..pool import map_tasks
 from ..robot.camera import XTION
+from ..skills.grasping.depth_frame import DepthFrame, fill_holes, image_grasps, sampling_region
 from ..skills.grasping.gqcnn import crops
 from ..skills.grasping.policies import PolicySpec
-from ..skills.grasping.sampler import (
-    DepthFrame,
-    fill_holes,
-    image_grasps,
-    sampling_region,
-)
 from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
 from ..world.oracle.grasp_truth import robust_quality
 from ..world.oracle.heap import Heap, camera_pose, heap_objects

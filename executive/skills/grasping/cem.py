@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..control import GraspPose
+from .depth_frame import DepthFrame, decode, encode, image_grasps
 from .gqcnn import GQCNN, crops
-from .sampler import AntipodalSampler, DepthFrame, decode, encode, image_grasps
+from .sampler import AntipodalSampler
 
 MIN_SPREAD = np.array([0.002, 0.002, 0.002, 0.002, 0.002])
 """Smallest refit spread per parameter (world: metres; image spaces scale below)."""

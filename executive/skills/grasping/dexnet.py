@@ -22,9 +22,10 @@ from ...robot.observation import Observation
 from ..control import GraspPose
 from ..perception import Detection
 from .cem import CemSettings, CrossEntropyPolicy
+from .depth_frame import DepthFrame, fill_holes, sampling_region
 from .gqcnn import TrainedGQCNN
 from .planner import GraspCandidate, NoGrasp, filter_excluded, opening_for
-from .sampler import AntipodalSampler, DepthFrame, fill_holes, sampling_region
+from .sampler import AntipodalSampler
 
 JAW_HALF_WIDTH_M = 0.0125
 """Half a finger's width: object points this close to the jaw axis are between the pads."""

@@ -17,8 +17,8 @@ import numpy as np
 
 from ...robot.camera import Intrinsics, project
 from ...robot.hsr import MAX_THROW_M
+from .depth_frame import DepthFrame, fill_holes, image_grasps
 from .planner import GraspCandidate
-from .sampler import DepthFrame, fill_holes, image_grasps
 
 MAX_DEPTH_M = 10.0
 """Depths beyond this are taken for millimetres, not metres."""
