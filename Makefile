@@ -18,7 +18,8 @@ run: $(STAMP)
 	$(BIN)/executive run missions/machine_shop.yaml
 
 test: $(STAMP)
-	$(BIN)/ruff check executive tests
+	$(BIN)/ruff check executive tests guard
+	$(BIN)/lint-imports
 	$(BIN)/pytest
 
 bench: $(STAMP)

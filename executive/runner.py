@@ -118,7 +118,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
         entry["truth"] = _truth(world, bodies, reader, identities)
         log.write(entry)
         if recorder is not None:
-            recorder.stage(entry, world, robot, reader)
+            recorder.stage(entry, world, robot, _stage_view(reader))
         if options.on_record is not None:
             options.on_record(entry)
 
@@ -153,6 +153,17 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
     report["tick_overhead_ms"] = overhead_ms
     report["ticks"] = ticks
     return MissionRun(report, log, tree, ticks, overhead_ms)
+
+
+def _stage_view(reader):
+    """Return what the blackboard holds for the recording (a ``rerun_log.StageView``)."""
+    from .record.rerun_log import StageView
+
+    def value(key: str):
+        return reader.get(key) if reader.exists(key) else None
+
+    return StageView(value(keys.SCENE), value(keys.TARGET), value(keys.CANDIDATE),
+                     value(keys.CANDIDATES))
 
 
 def _truth(world: World, bodies: Sequence[int], reader, identities: dict[int, dict]) -> dict:

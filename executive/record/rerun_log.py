@@ -15,14 +15,27 @@ Entities (timeline ``sim``, simulated seconds):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import cv2
 import numpy as np
 import py_trees
 import rerun as rr
 
-from ..behaviours import keys
 from ..geometry import apply
 from ..robot.camera import project
+
+
+@dataclass(frozen=True)
+class StageView:
+    """What the tree held when a stage ended: the survey, the target, the grasps."""
+
+    scene: Any = None
+    target: Any = None
+    candidate: Any = None
+    candidates: Any = None
+
 
 STATUS_CODE = {py_trees.common.Status.INVALID: 0, py_trees.common.Status.RUNNING: 1,
                py_trees.common.Status.SUCCESS: 2, py_trees.common.Status.FAILURE: 3}
@@ -40,21 +53,21 @@ class RerunRecorder:
         self.rec.flush()
         self.rec.disconnect()
 
-    def stage(self, entry: dict, world, robot, reader) -> None:
+    def stage(self, entry: dict, world, robot, view: StageView) -> None:
         """Log what a finished stage saw and did."""
         if entry.get("type") != "stage":
             return
         self.rec.set_time("sim", duration=world.time_s)
-        scene = reader.get(keys.SCENE) if reader.exists(keys.SCENE) else None
+        scene = view.scene
         if entry["outcome"] == "success" and scene is not None:
             if entry["stage"] == "perceive":
                 self._frame(scene)
             elif entry["stage"] == "choose":
-                self._target(reader)
+                self._target(view.target)
             elif entry["stage"] == "plan":
-                self._candidates(scene, reader)
+                self._candidates(scene, view.candidates)
         if entry["stage"] == "grasp":
-            self._grasp(reader)
+            self._grasp(view.candidate)
         self._world(world, robot)
         self.rec.log("log/stages", rr.TextLog(
             f"object {entry.get('object')} {entry['stage']} #{entry.get('attempt')}: "
@@ -71,21 +84,18 @@ class RerunRecorder:
         depth_mm = np.clip(obs.depth_m * 1000.0, 0, 65535).astype(np.uint16)
         self.rec.log("camera/depth", rr.DepthImage(depth_mm, meter=1000.0))
 
-    def _target(self, reader) -> None:
-        target = reader.get(keys.TARGET) if reader.exists(keys.TARGET) else None
+    def _target(self, target) -> None:
         if target is not None:
             self.rec.log("camera/rgb/target", rr.Boxes2D(array=[target.bbox_px],
                                                          array_format=rr.Box2DFormat.XYXY,
                                                          labels=[target.label or "?"]))
 
-    def _candidates(self, scene, reader) -> None:
-        candidates = reader.get(keys.CANDIDATES) if reader.exists(keys.CANDIDATES) else None
+    def _candidates(self, scene, candidates) -> None:
         if candidates:
             self.rec.log("camera/rgb/candidates",
                          _candidate_strips(candidates, scene.observation))
 
-    def _grasp(self, reader) -> None:
-        candidate = reader.get(keys.CANDIDATE) if reader.exists(keys.CANDIDATE) else None
+    def _grasp(self, candidate) -> None:
         if candidate is None:
             return
         self.rec.log("world/grasp", rr.LineStrips3D([_jaw_axis(candidate)], colors=[0, 200, 255]))
