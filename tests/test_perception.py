@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from executive.skills.pick import survey_posture
 
 from executive.robot.observation import Observation
 from executive.robot.site import workspace_bounds
@@ -10,6 +9,7 @@ from executive.skills.classify import AppearanceClassifier, ModelFileError
 from executive.skills.grasping import PcaPlanner, filter_excluded
 from executive.skills.grasping.planner import NoGrasp
 from executive.skills.perception import fit_floor, segment
+from executive.skills.stages.perceive import survey_posture
 from executive.world.catalogue.objects import by_id
 from executive.world.catalogue.scene import choose_machine_shop, scatter
 from executive.world.reality import load_reality, reality_path
