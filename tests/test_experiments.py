@@ -7,6 +7,7 @@ import pytest
 from executive.cli import main
 from executive.experiments.imprecision import Trial, imprecision, run_trial, target_grid
 from executive.experiments.noise import depth_noise_study
+from executive.skills.control import CONTROLLERS
 from executive.world.reality import NOMINAL, load_reality, reality_path
 
 
@@ -36,7 +37,7 @@ def test_a_nominal_world_reaches_every_target_within_a_millimetre():
 
 
 def test_the_same_trial_gives_the_same_error(hsr):
-    trial = Trial("ik_tuned", target_grid(1)[0], 7, hsr)
+    trial = Trial(CONTROLLERS["ik_tuned"], target_grid(1)[0], 7, hsr)
     assert run_trial(trial) == run_trial(trial)
 
 

@@ -25,6 +25,7 @@ from ..skills.grasping import GraspCandidate
 from ..skills.grasping.depth_frame import DepthFrame, fill_holes, sampling_region
 from ..skills.grasping.sampler import HeightOffsetSampler
 from ..skills.stages.grasp import FLOOR_GRASP_TCP_M
+from ..skills.stages.grasp import grasp as grasp_object
 from ..skills.stages.verify import verify_lift
 from ..world.oracle.grasp_truth import REASONS, judge, robust_quality
 from ..world.oracle.heap import Heap, camera_pose, heap_objects
@@ -64,7 +65,7 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
         robot.move_joints({**control.CYLINDER_POSTURE, "arm_lift": 0.5,
                            "wrist_roll": control.jaw_roll(target.theta, 0.0)})
         try:
-            held = grasp(robot, GraspCandidate(target, MAX_THROW_M, 1.0, "trial"))
+            held = grasp_object(robot, GraspCandidate(target, MAX_THROW_M, 1.0, "trial"))
             verify_lift(robot, held)
         except SkillFailure as failure:
             return failure.kind
