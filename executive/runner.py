@@ -112,7 +112,7 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
     for key in (keys.TARGET, keys.CANDIDATE, keys.CANDIDATES, keys.SCENE):
         reader.register_key(key, access=py_trees.common.Access.READ)
 
-    identities: dict[int, dict] = {}
+    identities: dict[int, tuple[object, dict]] = {}
 
     def record(entry: dict) -> None:
         entry["truth"] = _truth(world, bodies, reader, identities)
@@ -166,7 +166,8 @@ def _stage_view(reader):
                      value(keys.CANDIDATES))
 
 
-def _truth(world: World, bodies: Sequence[int], reader, identities: dict[int, dict]) -> dict:
+def _truth(world: World, bodies: Sequence[int], reader,
+           identities: dict[int, tuple[object, dict]]) -> dict:
     """Return the ground truth to file beside a record: which object the target is.
 
     A target is matched to the nearest true object when it is first chosen, while the object
@@ -175,11 +176,13 @@ def _truth(world: World, bodies: Sequence[int], reader, identities: dict[int, di
     target = reader.get(keys.TARGET) if reader.exists(keys.TARGET) else None
     if target is None:
         return {}
-    if id(target) not in identities:
+    # Keyed by id() but holding the target too: a freed target's id may be reused by a new one.
+    known = identities.get(id(target))
+    if known is None or known[0] is not target:
         truth = world.truth
         live = [b for b in bodies if b in truth.bodies()]
         nearest = min(live, key=lambda b: float(np.hypot(*(truth.object_position(b)[:2]
                                                            - target.centroid[:2]))))
         spec = truth.spec(nearest)
-        identities[id(target)] = {"object": spec.id, "class": spec.cls}
-    return dict(identities[id(target)])
+        identities[id(target)] = (target, {"object": spec.id, "class": spec.cls})
+    return dict(identities[id(target)][1])
