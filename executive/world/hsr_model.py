@@ -12,10 +12,6 @@ which the jaw-arc effect drives so that the finger tips follow an arc as the jaw
 
 from __future__ import annotations
 
-import atexit
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,7 +24,6 @@ from ..robot.hsr import (
     TCP_FROM_PALM_M,
 )
 
-_process_urdf: Path | None = None
 """Where this process wrote the URDF, once it has."""
 
 
@@ -133,30 +128,8 @@ def hsr_urdf() -> str:
     return "\n".join(['<?xml version="1.0"?>', '<robot name="hsr">', *parts, "</robot>"])
 
 
-def write_hsr_urdf(folder: Path | None = None) -> Path:
-    """Write the URDF to ``folder`` and return its path.
-
-    Without ``folder`` the URDF is written once per process, into a temporary folder removed
-    when the process exits, and every later call returns that path (the text never changes).
-    A forked process reuses its parent's file while it exists.
-    """
-    global _process_urdf
-    if folder is not None:
-        return _write(Path(folder))
-    if _process_urdf is None or not _process_urdf.exists():
-        temporary = Path(tempfile.mkdtemp(prefix="hsr_"))
-        atexit.register(_remove, temporary, os.getpid())
-        _process_urdf = _write(temporary)
-    return _process_urdf
-
-
-def _write(folder: Path) -> Path:
-    path = folder / "hsr.urdf"
+def write_hsr_urdf(folder: Path) -> Path:
+    """Write the URDF into ``folder``; return its path."""
+    path = Path(folder) / "hsr.urdf"
     path.write_text(hsr_urdf())
     return path
-
-
-def _remove(folder: Path, owner_pid: int) -> None:
-    # A forked child inherits the exit handlers: only the process that made the folder removes it.
-    if os.getpid() == owner_pid:
-        shutil.rmtree(folder, ignore_errors=True)

@@ -5,6 +5,7 @@ Raw pybullet indices stay in this module; everything else speaks joint and link 
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -55,8 +56,12 @@ class Robot:
 
     def __init__(self, client: int, urdf: Path | None = None) -> None:
         self.client = client
-        self.body = p.loadURDF(str(urdf or write_hsr_urdf()), useFixedBase=True,
-                               flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+        if urdf is None:
+            # pybullet reads the file only while loading it: nothing is left behind.
+            with tempfile.TemporaryDirectory(prefix="hsr_") as folder:
+                self.body = self._load(write_hsr_urdf(Path(folder)))
+        else:
+            self.body = self._load(urdf)
         self.joints: dict[str, int] = {}
         self.links: dict[str, int] = {}
         for index in range(p.getNumJoints(self.body, physicsClientId=client)):
@@ -72,6 +77,10 @@ class Robot:
                              spinningFriction=0.02, physicsClientId=client)
         self.reset(STOW)
 
+
+    def _load(self, urdf: Path) -> int:
+        return p.loadURDF(str(urdf), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                          physicsClientId=self.client)
     def reset(self, positions: Mapping[str, float]) -> None:
         """Teleport the named joints to ``positions`` and hold them there."""
         for name, q in positions.items():
