@@ -36,8 +36,10 @@ def apply(T: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
-    """Return ``angle`` wrapped to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+    """Return ``angle`` (radians; a number or an array) wrapped to [-pi, pi): a float for a
+    number, an array for an array."""
+    wrapped = (np.asarray(angle, dtype=float) + np.pi) % (2 * np.pi) - np.pi
+    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
 def compose_planar(pose: Sequence[float], delta: Sequence[float]) -> np.ndarray:

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from executive.robot.tracker import BaseTracker, ObjectTracker, wrap_angle
+from executive.geometry import wrap_angle
+from executive.robot.tracker import BaseTracker, ObjectTracker
 
 
 def compose(pose: np.ndarray, delta: np.ndarray) -> np.ndarray:
@@ -76,7 +77,7 @@ def test_dead_reckoning_square_path_ends_at_composed_pose() -> None:
     for delta in square_path()[:10]:
         first_leg.predict(delta)
     assert np.trace(first_leg.covariance[:2, :2]) > 1.5 * 2 * 0.01**2
-    assert -math.pi < est[2] <= math.pi
+    assert -math.pi <= est[2] < math.pi
 
 
 def test_covariance_grows_more_for_more_motion() -> None:
@@ -195,7 +196,7 @@ def test_noisy_odometry_with_observations_beats_dead_reckoning_and_is_consistent
             nees.append(float(e_kf @ np.linalg.solve(cov, e_kf)))
             within_3_sigma += int(np.all(np.abs(e_kf) <= 3.0 * np.sqrt(np.diag(cov))))
             checked += 1
-            assert -math.pi < filt.pose[2] <= math.pi
+            assert -math.pi <= filt.pose[2] < math.pi
 
     dr_final = np.mean(dr_errors[n_steps - 1 :: n_steps])
     kf_final = np.mean(kf_errors[n_steps - 1 :: n_steps])
@@ -231,7 +232,7 @@ def test_uncertain_yaw_at_pi_keeps_mean_and_variance() -> None:
     tracker = BaseTracker([0.0, 0.0, math.pi], sigma_yaw_rad=sigma, odom_floor_rad=0.0)
     tracker.predict([0.0, 0.0, 0.0])
     assert abs(angle_diff(tracker.pose[2], math.pi)) < 1e-9
-    assert tracker.pose[2] > 0.0  # (-pi, pi]: pi, not -pi
+    assert tracker.pose[2] < 0.0  # [-pi, pi): -pi, not pi
     np.testing.assert_allclose(tracker.covariance[2, 2], sigma**2, rtol=1e-9)
 
 
@@ -256,8 +257,9 @@ def test_reset_restarts_filter() -> None:
 
 
 def test_wrap_angle_interval() -> None:
-    assert wrap_angle(math.pi) == pytest.approx(math.pi)
-    assert wrap_angle(-math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(math.pi) == pytest.approx(-math.pi)
+    assert wrap_angle(-math.pi) == pytest.approx(-math.pi)
+    assert isinstance(wrap_angle(1.0), float)
     assert wrap_angle(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
     np.testing.assert_allclose(wrap_angle(np.array([0.0, 7.0])), [0.0, 7.0 - 2 * math.pi])
 

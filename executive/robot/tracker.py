@@ -5,7 +5,7 @@ Two filters live here:
 * :class:`BaseTracker` -- an Unscented Kalman filter over the omnidirectional base pose
   ``(x, y, yaw)`` in the world frame.  Odometry deltas (expressed in the base frame at the
   start of each step) drive the prediction; direct pose observations (for example from
-  localisation against known landmarks) drive the update.  Yaw is kept in ``(-pi, pi]`` and
+  localisation against known landmarks) drive the update.  Yaw is kept in ``[-pi, pi)`` and
   every mean / residual / addition the UKF performs treats it as an angle.
 * :class:`ObjectTracker` -- a linear Kalman filter over the 3D world position of a static
   object, with an optional random-walk drift in :meth:`ObjectTracker.predict`.
@@ -31,25 +31,11 @@ from collections.abc import Sequence
 import numpy as np
 from filterpy.kalman import KalmanFilter, MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-__all__ = ["BaseTracker", "ObjectTracker", "wrap_angle"]
+from ..geometry import wrap_angle
+
+__all__ = ["BaseTracker", "ObjectTracker"]
 
 _YAW = 2  # index of yaw in the base state
-
-
-def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle (or an array of angles) in radians to the interval ``(-pi, pi]``.
-
-    Returns a float for scalar input and an ndarray for array input.  Never raises for finite
-    input; non-finite input gives NaN.
-    """
-    wrapped = math.pi - np.mod(math.pi - np.asarray(angle, dtype=float), 2.0 * math.pi)
-    if np.ndim(wrapped) == 0:
-        return float(wrapped)
-    return wrapped
-
-
-# ---------------------------------------------------------------------------------------------
-# validation helpers
 
 
 def _vector(value: Sequence[float] | np.ndarray, size: int, name: str) -> np.ndarray:
@@ -113,7 +99,7 @@ def _covariance3(value: np.ndarray | float, name: str) -> np.ndarray:
 
 
 def _residual(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Pose difference ``a - b`` with the yaw component wrapped to (-pi, pi]."""
+    """Pose difference ``a - b`` with the yaw component wrapped to [-pi, pi)."""
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     d[_YAW] = wrap_angle(d[_YAW])
     return d
@@ -168,7 +154,7 @@ class BaseTracker:
     non-negative weights (so the propagated covariance stays positive semi-definite).
 
     Args:
-        pose: initial ``(x, y, yaw)`` in metres / radians; yaw is wrapped to ``(-pi, pi]``.
+        pose: initial ``(x, y, yaw)`` in metres / radians; yaw is wrapped to ``[-pi, pi)``.
         sigma_xy_m: initial standard deviation of x and of y (metres, > 0).
         sigma_yaw_rad: initial standard deviation of yaw (radians, > 0).
         odom_trans_frac: translation noise per metre travelled (>= 0).
@@ -314,7 +300,7 @@ class BaseTracker:
 
     @property
     def pose(self) -> np.ndarray:
-        """The pose estimate ``(x, y, yaw)`` as a new ``(3,)`` array, yaw in ``(-pi, pi]``."""
+        """The pose estimate ``(x, y, yaw)`` as a new ``(3,)`` array, yaw in ``[-pi, pi)``."""
         return np.array(self._ukf.x, dtype=float).reshape(3)
 
     @property
