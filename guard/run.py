@@ -6,7 +6,7 @@ below, strips the wall-clock fields (``WALL_CLOCK_FIELDS``), and compares what i
 moved and exits 1 if any did. ``make guard-record`` writes the file anew, in a commit of its
 own, when a change is meant to move behaviour.
 
-    python guard/run.py [--record] [--only SUBSTRING] [--jobs N]
+    python guard/run.py [--record] [--only SUBSTRING] [--jobs N] [--keep DIR]
 
 The cases:
 - ``executive run`` of ``missions/machine_shop.yaml`` on seeds 1-3, and of the same mission
@@ -107,8 +107,9 @@ def _shard_digest(path: Path) -> dict:
                 for k in sorted(data.files)}
 
 
-def run_case(case: Case, scratch: Path) -> dict:
-    """Run ``case``; return its outputs without wall-clock fields."""
+def run_case(case: Case, scratch: Path, keep: Path | None = None) -> dict:
+    """Run ``case``; return its outputs without wall-clock fields. With ``keep``, also write
+    the case's outputs, wall-clock fields and all, to ``keep/NAME.json``."""
     work = scratch / case.name
     work.mkdir(parents=True)
     args = case.args
@@ -131,6 +132,8 @@ def run_case(case: Case, scratch: Path) -> dict:
         outputs["shards"] = {p.name: _shard_digest(p) for p in sorted(data.glob("*.npz"))}
     if done.returncode not in (0, 1):
         outputs["stderr"] = done.stderr[-2000:]
+    if keep is not None:
+        (keep / f"{case.name}.json").write_text(json.dumps(outputs, indent=1))
     return strip_wall_clock(outputs)
 
 
@@ -165,13 +168,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--record", action="store_true", help="write guard/before.json.gz")
     parser.add_argument("--only", default="", help="run the cases whose name contains this")
     parser.add_argument("--jobs", type=int, default=2, help="cases run at once")
+    parser.add_argument("--keep", type=Path, default=None,
+                        help="also write every case's full outputs (timings too) to this folder")
     args = parser.parse_args(argv)
+    if args.keep is not None:
+        args.keep.mkdir(parents=True, exist_ok=True)
     chosen = [c for c in cases() if args.only in c.name]
     if args.record and args.only:
         parser.error("--record records every case: drop --only")
     with tempfile.TemporaryDirectory(prefix="guard_") as scratch, \
             ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {c.name: pool.submit(run_case, c, Path(scratch)) for c in chosen}
+        futures = {c.name: pool.submit(run_case, c, Path(scratch), args.keep) for c in chosen}
         after = {}
         for name, future in futures.items():
             after[name] = future.result()

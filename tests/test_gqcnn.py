@@ -22,10 +22,10 @@ def heap_frame():
     """A noisy tilted view of a dropped heap, with the objects' mask."""
     rng = np.random.default_rng(7)
     reality = load_reality(reality_path("hsr"))
-    reality.reset(rng)
+    reality.reset(7)
     with Heap(heap_objects(5, rng), rng) as heap:
         T = look_at(np.array([-0.22, 0.0, 0.9]), np.zeros(3))
-        depth, on_object = heap.view(T, reality, rng)
+        depth, on_object = heap.view(T, reality)
     return DepthFrame(depth, XTION, T), on_object
 
 

@@ -30,7 +30,7 @@ def tilted_camera(tilt_deg: float, distance: float = 0.9) -> np.ndarray:
 
 
 def frame_of(heap: Heap, T: np.ndarray) -> DepthFrame:
-    depth, _ = heap.view(T, NOMINAL, np.random.default_rng(0))
+    depth, _ = heap.view(T, NOMINAL)
     return DepthFrame(depth, XTION, T)
 
 
@@ -156,7 +156,7 @@ def test_jaws_open_as_far_as_the_object_needs_about_the_grasp():
 def test_a_sheet_too_flat_for_depth_edges_gets_its_pairs_from_its_outline():
     with Heap([SHEET], np.random.default_rng(0), settle_s=0.2, placements=[(0, 0, 0)]) as heap:
         T = tilted_camera(12.0)
-        depth, on_object = heap.view(T, NOMINAL, np.random.default_rng(0))
+        depth, on_object = heap.view(T, NOMINAL)
     frame = DepthFrame(depth, XTION, T)
     sampler = HeightOffsetSampler()
     assert sampler.sample(frame, 50, np.random.default_rng(0)) == []

@@ -6,6 +6,7 @@ import pytest
 from executive.robot.errors import MotionTimeout
 from executive.robot.hsr import ARM_JOINTS, JOINT_LIMITS, MAX_THROW_M
 from executive.skills.control import CONTROLLERS, CYLINDER_POSTURE, LOOK, GraspPose
+from executive.world.hsr_model import hard_limits
 from executive.world.simulated_robot import SimulatedRobot
 
 
@@ -14,14 +15,18 @@ def test_gripper_opens_to_its_135_mm_throw_and_closes(world):
     assert world.command_gripper(0.0) < 2e-3
 
 
-def test_commands_beyond_a_limit_stop_at_the_limit(world):
-    world.move_joints({"arm_lift": 0.69, "arm_flex": -2.62})
+def test_commands_beyond_a_limit_stop_at_the_software_limit(world):
+    world.move_joints({"arm_lift": 5.0, "arm_flex": -5.0})
     q = world.robot.positions()
-    assert q["arm_lift"] == pytest.approx(0.69, abs=2e-3)
-    assert q["arm_flex"] == pytest.approx(-2.62, abs=2e-3)
+    assert q["arm_lift"] == pytest.approx(JOINT_LIMITS["arm_lift"][1], abs=2e-3)
+    assert q["arm_flex"] == pytest.approx(JOINT_LIMITS["arm_flex"][0], abs=2e-3)
+
+
+def test_a_joint_pushed_past_its_software_limit_stops_at_its_hard_stop(world):
     world.robot.hold({"arm_lift": 5.0})
     world.wait(6.0)
-    assert world.robot.position("arm_lift") <= JOINT_LIMITS["arm_lift"][1] + 1e-3
+    assert world.robot.position("arm_lift") == pytest.approx(hard_limits("arm_lift")[1], abs=1e-3)
+    assert hard_limits("arm_lift")[1] > JOINT_LIMITS["arm_lift"][1]
 
 
 def test_torso_follows_the_arm_lift_at_half(world):

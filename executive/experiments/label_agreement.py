@@ -79,13 +79,13 @@ def heap_agreement(task: AgreementTask) -> list[dict]:
     and the physical trial's outcome."""
     rng = np.random.default_rng(task.seed)
     reality = load_reality(reality_path("hsr"))
-    reality.reset(rng)
+    reality.reset(task.seed)
     rows = []
     with Heap(heap_objects(int(rng.integers(3, 7)), rng), rng) as heap:
         com = {b: heap.position(b) for b in heap.bodies}
         mass = {b: heap.mass(b) for b in heap.bodies}
         T = camera_pose(rng, (10.0, 15.0), (0.75, 1.25))
-        depth, on_object = heap.view(T, reality, rng)
+        depth, on_object = heap.view(T, reality)
         frame = DepthFrame(fill_holes(depth), XTION, T)
         grasps = HeightOffsetSampler().sample(frame, task.grasps, rng, sampling_region(on_object))
         if not grasps:

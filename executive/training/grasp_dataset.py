@@ -44,7 +44,7 @@ def scene_grasps(task: SceneTask) -> dict:
     cfg = task.policy.data
     rng = np.random.default_rng(task.seed)
     reality = load_reality(reality_path("hsr"))
-    reality.reset(rng)
+    reality.reset(task.seed)
     sampler = task.policy.sampler()
     rows = {"crops": [], "depth": [], "label": [], "grasp": [], "image": [], "view": []}
     with Heap(heap_objects(int(rng.integers(cfg.objects[0], cfg.objects[1] + 1)), rng),
@@ -53,7 +53,7 @@ def scene_grasps(task: SceneTask) -> dict:
         mass = {b: heap.mass(b) for b in heap.bodies}
         for view in range(cfg.views):
             T = camera_pose(rng, cfg.elevation_deg, cfg.distance_m)
-            depth, on_object = heap.view(T, reality, rng)
+            depth, on_object = heap.view(T, reality)
             frame = DepthFrame(fill_holes(depth), XTION, T)
             grasps = sampler.sample(frame, cfg.grasps_per_view, rng, sampling_region(on_object))
             if not grasps:

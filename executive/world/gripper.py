@@ -10,8 +10,10 @@ import numpy as np
 import pybullet as p
 
 from ..robot.hsr import ARC_JOINTS, FINGER_JOINTS
+from .effects import GripperCommand
 from .faults import SLIPPERY_FRICTION, WorldFaults
 from .physics import TIME_STEP_S
+from .reality import Reality
 from .robot import Robot
 
 if TYPE_CHECKING:
@@ -40,6 +42,7 @@ class Gripper:
     robot: Robot
     objects: dict
     faults: WorldFaults
+    reality: Reality
     _joint_offsets: dict[str, float]
     _arc_radius: float | None
     _arc_neutral: float
@@ -52,24 +55,30 @@ class Gripper:
 
         ``follow_surface`` closes slowly with the finger tips kept on the surface they rest on:
         the arm lift is compliant meanwhile (``_comply_lift``), however the tips rise or fall
-        as the jaws close.
+        as the jaws close. The reality decides how the hand executes the command: late, slow,
+        weak or with slippery pads (``Effect.on_gripper``).
         """
-        self._latency()
-        half = float(np.clip(width_m / 2, 0.0, 0.0675))
+        self._latency("gripper")
         closing_to_grasp = width_m < 0.005
         if closing_to_grasp:
             follow_surface = self.faults.on_grasp_close(self, follow_surface)
+        command = self.reality.gripper(GripperCommand(width_m, closing_to_grasp,
+                                                      self.truth.payload_kg()))
+        if command.delay_s > 0:
+            self.wait(command.delay_s)
+        half = float(np.clip(command.width_m / 2, 0.0, 0.0675))
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
-        self.robot.anchor_grip(closing_to_grasp)
+        self.robot.anchor_grip(closing_to_grasp, command.pad_friction)
         opening = 2 * half > self.robot.gripper_width()
+        speed = (SURFACE_CLOSING_SCALE if follow_surface else 1.0) * command.speed_scale
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
-                        force_scale=OPEN_FORCE_SCALE if opening else 1.0,
-                        velocity_scale=SURFACE_CLOSING_SCALE if follow_surface else 1.0)
+                        force_scale=(OPEN_FORCE_SCALE if opening else 1.0) * command.force_scale,
+                        velocity_scale=speed)
         last, still = self.robot.gripper_width(), 0
         release = self._comply_lift() if follow_surface else None
         try:
-            for _ in range(round(timeout_s / TIME_STEP_S)):
+            for _ in range(round(timeout_s / min(command.speed_scale, 1.0) / TIME_STEP_S)):
                 self.step()
                 width = self.robot.gripper_width()
                 still = still + 1 if abs(width - last) < 2e-6 else 0
@@ -80,7 +89,7 @@ class Gripper:
             if release is not None:
                 release()
         if closing_to_grasp:
-            self._squeeze(SURFACE_CLOSING_SCALE if follow_surface else 1.0)
+            self._squeeze(speed, command.force_scale)
         return self.measured_gripper_width()
 
     def _comply_lift(self) -> Callable[[], None]:
@@ -105,7 +114,7 @@ class Gripper:
 
         return release
 
-    def _squeeze(self, velocity_scale: float = 1.0) -> None:
+    def _squeeze(self, velocity_scale: float = 1.0, force_scale: float = 1.0) -> None:
         """Hold the jaws at their symmetric contact width, a little inside it.
 
         Two equal force-limited fingers both driven to zero let a squeezed object drift to one
@@ -114,7 +123,8 @@ class Gripper:
         """
         q = self.robot.positions(FINGER_JOINTS)
         half = max(0.5 * (q["finger_l"] + q["finger_r"]) - SQUEEZE_M, 0.0)
-        self.robot.hold({"finger_l": half, "finger_r": half}, velocity_scale=velocity_scale)
+        self.robot.hold({"finger_l": half, "finger_r": half}, force_scale=force_scale,
+                        velocity_scale=velocity_scale)
 
     def _drive_jaw_arc(self) -> None:
         """Lower each finger's arc joint so that its tip follows the reality's jaw arc."""

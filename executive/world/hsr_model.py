@@ -24,7 +24,21 @@ from ..robot.hsr import (
     TCP_FROM_PALM_M,
 )
 
-"""Where this process wrote the URDF, once it has."""
+HARD_STOP_MARGIN = {"torso_lift": 0.02, "arm_lift": 0.02, "head_pan": 0.05, "head_tilt": 0.05,
+                    "arm_flex": 0.05, "arm_roll": 0.05, "wrist_flex": 0.05, "wrist_roll": 0.05}
+"""How far beyond its software limit (``JOINT_LIMITS``) each joint's hard stop lies (m or rad):
+the controller never commands past the software limit, but a joint may be pushed past it (a
+sag under load at the lift's lower end, say) until the stop."""
+
+HEAD_TILT_AXIS = (0.0, -1.0, 0.0)
+"""The head-tilt joint's axis in its own frame: a positive tilt raises the gaze."""
+
+
+def hard_limits(joint: str) -> tuple[float, float]:
+    """Return the positions of ``joint``'s hard stops (lower, upper)."""
+    lo, hi = JOINT_LIMITS[joint]
+    margin = HARD_STOP_MARGIN.get(joint, 0.0)
+    return lo - margin, hi + margin
 
 
 @dataclass(frozen=True)
@@ -70,7 +84,7 @@ def _link(name: str, mass: float, geom: str = "", collide: bool = True) -> str:
 def _joint(name: str, kind: str, parent: str, child: str, xyz, axis="0 0 1") -> str:
     limit = ""
     if kind in ("prismatic", "revolute"):
-        lo, hi = JOINT_LIMITS[name]
+        lo, hi = hard_limits(name)
         limit = f'<limit lower="{lo}" upper="{hi}" effort="1000" velocity="2"/>'
     return (
         f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
@@ -107,7 +121,8 @@ def hsr_urdf() -> str:
         _joint("base_yaw", "revolute", "base_y_link", "base_link", (0, 0, 0), "0 0 1"),
         _joint("torso_lift", "prismatic", "base_link", "torso_lift_link", (0, 0, 0.752)),
         _joint("head_pan", "revolute", "torso_lift_link", "head_pan_link", (0, 0, 0)),
-        _joint("head_tilt", "revolute", "head_pan_link", "head_tilt_link", (0.02, 0, 0), "0 -1 0"),
+        _joint("head_tilt", "revolute", "head_pan_link", "head_tilt_link", (0.02, 0, 0),
+               " ".join(map(str, HEAD_TILT_AXIS))),
         _joint("head_rgbd_sensor", "fixed", "head_tilt_link", "head_rgbd_sensor_link",
                (-0.0798, 0.022, 0.2152)),
         _joint("arm_lift", "prismatic", "base_link", "arm_lift_link", (0, 0, ARM_LIFT_ORIGIN_Z_M)),

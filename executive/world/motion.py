@@ -9,12 +9,18 @@ import numpy as np
 
 from ..geometry import compose_planar
 from ..robot.errors import MotionTimeout
-from ..robot.hsr import BASE_JOINTS, FINGER_JOINTS, JOINT_LIMITS
+from ..robot.hsr import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, HEAD_JOINTS, JOINT_LIMITS
 from ..robot.tracker import BaseTracker
+from .effects import BaseStep, JointCommand
 from .faults import WorldFaults
+from .hsr_model import hard_limits
 from .physics import TIME_STEP_S
 from .reality import Reality
 from .robot import MAX_ACCELERATION, MAX_VELOCITY, Robot
+from .truth import Truth
+
+ARM_HEAD_TORSO = (*ARM_JOINTS, *HEAD_JOINTS, "torso_lift")
+"""The joints ``move_joints`` drives."""
 
 
 def minimum_jerk(tau: np.ndarray | float) -> np.ndarray | float:
@@ -30,6 +36,33 @@ def trajectory_duration(delta: np.ndarray, v_max: np.ndarray, a_max: np.ndarray)
     return float(max(0.05, np.max(1.875 * d / v_max), np.max(np.sqrt(5.774 * d / a_max))))
 
 
+class BaseDrift:
+    """How far the base's real path has drifted from the commanded one, as the reality's
+    ``on_base_step`` effects displace it, control period by control period."""
+
+    def __init__(self, reality: Reality, move: np.ndarray) -> None:
+        self.reality = reality
+        self.move = move
+        self.offset = np.zeros(3)
+        self.travelled_m = 0.0
+
+    def advance(self, previous: np.ndarray, via: np.ndarray, dt_s: float) -> None:
+        """Take the commanded step from ``previous`` to ``via`` (world x, y, yaw), and add
+        what the reality makes of it to ``offset``."""
+        yaw = previous[2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        d = via - previous
+        commanded = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
+        step = BaseStep(commanded, commanded / dt_s, self.travelled_m, self.move, dt_s)
+        executed = self.reality.base_step(step)
+        real_yaw = yaw + self.offset[2]
+        cr, sr = np.cos(real_yaw), np.sin(real_yaw)
+        world = np.array([cr * executed[0] - sr * executed[1],
+                          sr * executed[0] + cr * executed[1], executed[2]])
+        self.offset = self.offset + world - d
+        self.travelled_m += float(np.hypot(commanded[0], commanded[1]))
+
+
 class Motion:
     """Arm, head, torso and base motion. Mixed into World, which sets the attributes below and
     supplies ``step``, ``wait``, ``measured_joints`` and ``contact_force``."""
@@ -38,7 +71,9 @@ class Motion:
     reality: Reality
     tracker: BaseTracker
     faults: WorldFaults
-    _motion_rng: np.random.Generator
+    truth: Truth
+    _commanded: dict[str, float]
+    _settled: dict[str, float]
     _joint_offsets: dict[str, float]
     _wrist_tare: float
 
@@ -51,54 +86,67 @@ class Motion:
                     tolerance: float = 2e-3, stop_force_n: float | None = None) -> bool:
         """Drive arm, head and torso joints to commanded ``targets`` and wait until they arrive.
 
-        The reality decides where the joints really settle; the encoders report the command.
-        With ``stop_force_n`` the motion is guarded: it stops where it is as soon as the wrist
-        sensor feels a push on the hand of more than that many newtons (tared at the start).
-        Returns True when a contact stopped the motion. Raises MotionTimeout when the joints
-        have not arrived after ``timeout_s``.
+        Commands are clipped to the joints' software limits. The reality decides where the
+        joints really settle, the commanded ones and any other it moves; the encoders report
+        the command. With ``stop_force_n`` the motion is guarded: it stops where it is as soon
+        as the wrist sensor feels a push on the hand of more than that many newtons (tared at
+        the start). Returns True when a contact stopped the motion. Raises MotionTimeout when
+        the joints have not arrived after ``timeout_s``.
         """
-        self._latency()
+        self._latency("joints")
         commanded = self.faults.on_joint_command(self, dict(targets))
         if "arm_lift" in commanded:
             commanded.setdefault("torso_lift", commanded["arm_lift"] / 2)
-        reached = {j: float(np.clip(q, *JOINT_LIMITS[j]))
-                   for j, q in self.reality.joint_targets(commanded, self._motion_rng).items()}
-        for joint, q in commanded.items():
-            self._joint_offsets[joint] = reached[joint] - q
+        commanded = {j: float(np.clip(q, *JOINT_LIMITS[j])) for j, q in commanded.items()}
+        self._commanded.update(commanded)
+        command = JointCommand(
+            settle={**self._settled, **commanded}, commanded=frozenset(commanded),
+            posture=dict(self._commanded), measured=self.robot.positions(ARM_HEAD_TORSO),
+            payload_kg=self.truth.payload_kg(), time_s=self.time_s)
+        settle = self.reality.joint_command(command)
+        moved = {j: float(np.clip(q, *hard_limits(j))) for j, q in settle.items()
+                 if j in commanded or q != self._settled[j]}
+        self._settled.update(moved)
+        for joint, q in moved.items():
+            self._joint_offsets[joint] = q - self._commanded[joint]
         if stop_force_n is None:
-            return self._follow(reached, timeout_s, tolerance)
+            return self._follow(moved, timeout_s, tolerance)
         self._wrist_tare = self.robot.wrist_force()
-        return self._follow(reached, timeout_s, tolerance,
+        return self._follow(moved, timeout_s, tolerance,
                             lambda: self.contact_force() > stop_force_n)
 
     def raise_lift_unseen(self, rise_m: float) -> None:
         """Raise the arm lift by ``rise_m`` while its encoder keeps reading the old command
         (a fault). Raises MotionTimeout."""
         self.move_joints({"arm_lift": self.measured_joints()["arm_lift"] + rise_m})
+        self._commanded["arm_lift"] -= rise_m
         self._joint_offsets["arm_lift"] += rise_m
 
     def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
         """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
 
-        The reality decides how far the base really goes; odometry (and so the tracker)
-        records the commanded motion. Raises MotionTimeout when the base does not arrive.
+        The reality decides how far the base really goes, for the whole move and step by step
+        along its path; odometry (and so the tracker) records the commanded motion. Raises
+        MotionTimeout when the base does not arrive.
         """
-        self._latency()
+        self._latency("base")
         delta = np.asarray(delta, dtype=float)
-        executed = self.reality.base_motion(delta, self._motion_rng)
+        executed = self.reality.base_motion(delta)
         executed = self.faults.on_base_motion(self, executed)
         goal = compose_planar(self.robot.base_pose(), executed)
         current_yaw = self.robot.position("base_yaw")
         goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
         targets = dict(zip(BASE_JOINTS, goal, strict=True))
         self.tracker.predict(delta)
-        self._follow(targets, timeout_s, 1e-4)
+        drift = BaseDrift(self.reality, delta) if self.reality.acts_along_path else None
+        self._follow(targets, timeout_s, 1e-4, drift=drift)
 
     def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float,
-                stop: Callable[[], bool] | None = None) -> bool:
+                stop: Callable[[], bool] | None = None, drift: BaseDrift | None = None) -> bool:
         """Drive joints along a minimum-jerk trajectory to ``targets``, then wait until they
-        are within ``tolerance``. With ``stop``, halt where they are once it returns True.
-        Returns True when ``stop`` halted them. Raises MotionTimeout after ``timeout_s``."""
+        are within ``tolerance``. With ``stop``, halt where they are once it returns True; with
+        ``drift`` (the base joints only), the path is displaced as the reality's step effects
+        say. Returns True when ``stop`` halted them. Raises MotionTimeout after ``timeout_s``."""
         names = [n for n in targets if n not in FINGER_JOINTS]
         start = self.robot.positions(names)
         q0 = np.array([start[n] for n in names])
@@ -109,13 +157,19 @@ class Motion:
         if steps * TIME_STEP_S > timeout_s:
             raise MotionTimeout(f"joints {names} need {duration:.1f} s, more than "
                                 f"{timeout_s:.0f} s allowed")
+        previous = q0
         for k in range(1, steps + 1, 2):
             via = q0 + (goal - q0) * minimum_jerk(k / steps)
+            if drift is not None:
+                drift.advance(previous, via, 2 * TIME_STEP_S)
+                previous, via = via, via + drift.offset
             self.robot.track(dict(zip(names, via, strict=True)))
             self.step(2)
             if stop is not None and stop():
                 self.robot.hold(self.robot.positions(names))
                 return True
+        if drift is not None:
+            goal = goal + drift.offset
         self.robot.hold(dict(zip(names, goal, strict=True)))
         return self._wait_for(names, goal, timeout_s - steps * TIME_STEP_S, tolerance, stop)
 
@@ -133,8 +187,8 @@ class Motion:
                 return False
         raise MotionTimeout(f"joints {names} did not reach their targets in {timeout_s:.0f} s")
 
-    def _latency(self) -> None:
-        """Hold a command up for the reality's latency before it acts."""
-        delay = self.faults.on_latency(self, self.reality.latency_s(self._motion_rng))
+    def _latency(self, command: str) -> None:
+        """Hold a ``command`` (one of ``effects.COMMANDS``) up for the reality's latency."""
+        delay = self.faults.on_latency(self, self.reality.latency_s(command))
         if delay > 0:
             self.wait(delay)

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import zlib
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,13 +24,33 @@ from ..configfile import ConfigError, Node, Problem, expect_mapping, expect_numb
 from ..configfile import unknown_keys as _unknown_keys
 from ..robot.camera import Intrinsics
 from .effects import BUILTIN, Effect, ObjectPhysics
+from .effects.base import BaseStep, GripperCommand, HeadState, JointCommand
+
+STREAMS = ("reset", "depth", "rgb", "base", "joints", "latency", "gripper", "object")
+"""Each effect's random streams, one per kind of hook."""
+EFFECT_STREAMS_KEY = 1
+"""Spawn key of the effects' streams under the world's seed (the world's own are under 0)."""
+
+
+def effect_streams(seed: int, key: str, rank: int) -> dict[str, np.random.Generator]:
+    """Return the random streams (one per STREAMS) of the effect called ``key``, the ``rank``-th
+    of that name, in a world of ``seed``: the same for the same three, whatever else acts."""
+    name_key = zlib.crc32(key.encode())
+    return {purpose: np.random.default_rng(np.random.SeedSequence(
+                seed, spawn_key=(EFFECT_STREAMS_KEY, name_key, rank, i)))
+            for i, purpose in enumerate(STREAMS)}
 
 
 class Reality:
-    """Effects applied in order; an empty Reality is the nominal simulation."""
+    """Effects applied in order; an empty Reality is the nominal simulation.
+
+    ``reset(seed)`` starts an episode: it gives every effect its own random streams and lets it
+    draw its per-episode values; the hooks below then draw from those streams alone.
+    """
 
     def __init__(self, effects: Sequence[Effect] = ()) -> None:
         self.effects = tuple(effects)
+        self.reset(0)
 
     def __repr__(self) -> str:
         return f"Reality({', '.join(map(repr, self.effects))})"
@@ -38,18 +60,27 @@ class Reality:
         """Return the effects' names, in order."""
         return tuple(e.name or type(e).__name__ for e in self.effects)
 
-    def reset(self, rng: np.random.Generator) -> None:
-        """Reset every effect for a new episode; each draws from its own child stream."""
-        for effect, seed in zip(self.effects, rng.spawn(len(self.effects)), strict=True):
-            effect.reset(seed)
+    def reset(self, seed: int) -> None:
+        """Start an episode of world ``seed``: derive every effect's streams from the seed and
+        the effect's name and rank among effects of that name, then reset it."""
+        ranks: dict[str, int] = {}
+        self._streams = []
+        for key in self.names:
+            rank = ranks[key] = ranks.get(key, -1) + 1
+            self._streams.append(effect_streams(int(seed), key, rank))
+        for effect, streams in zip(self.effects, self._streams, strict=True):
+            effect.reset(streams["reset"])
 
-    def depth(self, depth_m: np.ndarray, k: Intrinsics, rng: np.random.Generator) -> np.ndarray:
-        for e in self.effects:
+    def _each(self, purpose: str):
+        return ((e, s[purpose]) for e, s in zip(self.effects, self._streams, strict=True))
+
+    def depth(self, depth_m: np.ndarray, k: Intrinsics) -> np.ndarray:
+        for e, rng in self._each("depth"):
             depth_m = e.on_depth(depth_m, k, rng)
         return depth_m
 
-    def rgb(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        for e in self.effects:
+    def rgb(self, rgb: np.ndarray) -> np.ndarray:
+        for e, rng in self._each("rgb"):
             rgb = e.on_rgb(rgb, rng)
         return rgb
 
@@ -58,21 +89,37 @@ class Reality:
             direction = e.light_direction(direction)
         return direction
 
-    def camera_pose(self, T_world_camera: np.ndarray) -> np.ndarray:
+    def camera_pose(self, T_world_camera: np.ndarray, head: HeadState) -> np.ndarray:
         for e in self.effects:
-            T_world_camera = e.on_camera_pose(T_world_camera)
+            T_world_camera = e.on_camera(T_world_camera, head)
         return T_world_camera
 
-    def base_motion(self, delta: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        for e in self.effects:
+    def base_motion(self, delta: np.ndarray) -> np.ndarray:
+        for e, rng in self._each("base"):
             delta = e.on_base_motion(delta, rng)
         return delta
 
-    def joint_targets(self, targets: dict[str, float],
-                      rng: np.random.Generator) -> dict[str, float]:
-        for e in self.effects:
-            targets = e.on_joint_targets(targets, rng)
-        return targets
+    @property
+    def acts_along_path(self) -> bool:
+        """Return whether any effect acts on the base's path step by step (``on_base_step``)."""
+        return any(type(e).on_base_step is not Effect.on_base_step for e in self.effects)
+
+    def base_step(self, step: BaseStep) -> np.ndarray:
+        increment = step.increment
+        for e, rng in self._each("base"):
+            increment = np.asarray(e.on_base_step(replace(step, increment=increment), rng),
+                                   dtype=float)
+        return increment
+
+    def joint_command(self, command: JointCommand) -> dict[str, float]:
+        for e, rng in self._each("joints"):
+            command = replace(command, settle=e.on_joint_command(command, rng))
+        return dict(command.settle)
+
+    def gripper(self, command: GripperCommand) -> GripperCommand:
+        for e, rng in self._each("gripper"):
+            command = e.on_gripper(command, rng)
+        return command
 
     def jaw_arc_radius_m(self) -> float | None:
         radii = [r for e in self.effects if (r := e.jaw_arc_radius_m()) is not None]
@@ -84,13 +131,14 @@ class Reality:
                 return 0.5e-3 * e.params["neutral_width_mm"]
         return 0.035
 
-    def object_physics(self, physics: ObjectPhysics, rng: np.random.Generator) -> ObjectPhysics:
-        for e in self.effects:
+    def object_physics(self, physics: ObjectPhysics) -> ObjectPhysics:
+        for e, rng in self._each("object"):
             physics = e.on_object(physics, rng)
         return physics
 
-    def latency_s(self, rng: np.random.Generator) -> float:
-        return sum(e.latency_s(rng) for e in self.effects)
+    def latency_s(self, command: str) -> float:
+        """Return the seconds before a ``command`` (one of ``effects.COMMANDS``) acts."""
+        return sum(e.command_latency_s(command, rng) for e, rng in self._each("latency"))
 
 
 NOMINAL = Reality()

@@ -19,7 +19,8 @@ from ..robot.hsr import (
     FINGER_JOINTS,
     JOINT_LIMITS,
 )
-from .hsr_model import write_hsr_urdf
+from .effects.base import FINGER_PAD_FRICTION
+from .hsr_model import hard_limits, write_hsr_urdf
 
 MAX_VELOCITY = {
     "base_x": 0.3, "base_y": 0.3, "base_yaw": 0.6, "torso_lift": 0.075,
@@ -36,7 +37,7 @@ MAX_ACCELERATION = {
 MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
              "arm_lift": 2000.0, "finger_l": 30.0, "finger_r": 30.0}
 DEFAULT_FORCE = 300.0
-FINGER_FRICTION = 1.5
+FINGER_FRICTION = FINGER_PAD_FRICTION
 """Rubber finger pads."""
 POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
 """The jaw arc follows the fingers within a step or two; other joints use DEFAULT_GAIN."""
@@ -77,10 +78,10 @@ class Robot:
                              spinningFriction=0.02, physicsClientId=client)
         self.reset(STOW)
 
-
     def _load(self, urdf: Path) -> int:
         return p.loadURDF(str(urdf), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
                           physicsClientId=self.client)
+
     def reset(self, positions: Mapping[str, float]) -> None:
         """Teleport the named joints to ``positions`` and hold them there."""
         for name, q in positions.items():
@@ -103,7 +104,7 @@ class Robot:
         """Drive the named joints towards ``targets`` with their velocity and force limits
         (scaled by ``velocity_scale`` and ``force_scale``)."""
         for name, q in targets.items():
-            lo, hi = JOINT_LIMITS[name]
+            lo, hi = hard_limits(name)
             p.setJointMotorControl2(
                 self.body, self.joints[name], p.POSITION_CONTROL,
                 targetPosition=float(np.clip(q, lo, hi)),
@@ -124,8 +125,8 @@ class Robot:
             physicsClientId=self.client,
         )
 
-    def anchor_grip(self, on: bool) -> None:
-        """Grip (friction anchors on, pad friction FINGER_FRICTION) or let go (both off).
+    def anchor_grip(self, on: bool, pad_friction: float = FINGER_FRICTION) -> None:
+        """Grip (friction anchors on, pads at ``pad_friction``) or let go (both off).
 
         Anchors keep a held object from creeping out of the jaws, a known drift of pybullet
         grasps under gravity; but an anchored contact outlives the switch and holds the object
@@ -134,7 +135,7 @@ class Robot:
         """
         for link in ("finger_l_link", "finger_r_link"):
             p.changeDynamics(self.body, self.links[link], frictionAnchor=int(on),
-                             lateralFriction=FINGER_FRICTION if on else 0.0,
+                             lateralFriction=pad_friction if on else 0.0,
                              physicsClientId=self.client)
 
     def link_transform(self, link: str) -> np.ndarray:

@@ -8,7 +8,9 @@ import pybullet as p
 
 from ..robot.camera import Intrinsics
 from .camera import Frame, render
+from .effects import HeadState
 from .faults import WorldFaults
+from .hsr_model import HEAD_TILT_AXIS
 from .reality import Reality
 from .robot import Robot
 
@@ -34,6 +36,13 @@ class Sensing:
         """Return T_world_camera (optical frame) as the robot's kinematics put it."""
         return self.robot.link_transform("head_rgbd_sensor_link") @ T_LINK_OPTICAL
 
+    def camera_transform_true(self) -> np.ndarray:
+        """Return T_world_camera (optical frame) where the camera really is: the kinematics'
+        pose after the reality's camera effects."""
+        head = HeadState(self.robot.positions(("head_pan", "head_tilt", "torso_lift")),
+                         self.robot.link_transform("head_tilt_link"), np.array(HEAD_TILT_AXIS))
+        return self.reality.camera_pose(self.camera_transform_model(), head)
+
     def capture(self) -> Frame:
         """Render the head camera as the real sensor would report it.
 
@@ -42,12 +51,12 @@ class Sensing:
         image effects applied.
         """
         T_model = self.camera_transform_model()
-        T_true = self.reality.camera_pose(T_model)
+        T_true = self.camera_transform_true()
         light = self.reality.light_direction(np.array([0.4, -0.3, 1.0]))
         frame = self.faults.on_capture(self, self.render_frame)(T_true, tuple(light))
-        depth = self.reality.depth(frame.depth_m, self.intrinsics, self._noise_rng)
+        depth = self.reality.depth(frame.depth_m, self.intrinsics)
         depth = self.faults.on_depth(self, depth)
-        rgb = self.reality.rgb(frame.rgb, self._noise_rng)
+        rgb = self.reality.rgb(frame.rgb)
         return Frame(rgb, depth, frame.segmentation, self.intrinsics, T_model, self.time_s)
 
     def render_frame(self, T_world_camera: np.ndarray,

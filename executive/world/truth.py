@@ -68,6 +68,10 @@ class Truth:
         return [b for b, links in touching.items()
                 if len(links) == 2 and b in self._world.objects]
 
+    def payload_kg(self) -> float:
+        """Return the mass of the objects held in the jaws."""
+        return float(sum(self._world.objects[b].physics.mass_kg for b in self.held_objects()))
+
     # -- the robot ----------------------------------------------------------------------------
 
     def tcp_transform(self) -> np.ndarray:
@@ -82,7 +86,7 @@ class Truth:
     def camera_pose(self) -> np.ndarray:
         """Return where the head camera's optical frame really is (T_world_camera, after the
         reality's extrinsic error), not where the kinematics put it."""
-        return self._world.reality.camera_pose(self._world.camera_transform_model())
+        return self._world.camera_transform_true()
 
     def link_positions(self) -> list[tuple[float, float, float]]:
         """Return the world position of every link frame of the robot, for drawing it."""

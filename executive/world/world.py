@@ -25,7 +25,7 @@ from .effects import ObjectPhysics
 from .faults import WorldFaults
 from .gripper import Gripper
 from .layout import Bin, build_bins, build_floor
-from .motion import Motion
+from .motion import ARM_HEAD_TORSO, Motion
 from .physics import Physics, connect
 from .reality import NOMINAL, Reality
 from .robot import Robot
@@ -58,9 +58,9 @@ class World(Physics, Motion, Gripper, Sensing):
         self.seed = seed
         self.reality = reality
         self.intrinsics = intrinsics
-        root = np.random.default_rng(seed)
-        effects_rng, self._noise_rng, self._motion_rng, self._object_rng = root.spawn(4)
-        reality.reset(effects_rng)
+        # The world's own sensor noise; every effect draws from streams of its own.
+        self._noise_rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0,)))
+        reality.reset(seed)
         self.floor = build_floor(self.client)
         self.bins: tuple[Bin, ...] = build_bins(self.client)
         self.robot = Robot(self.client)
@@ -69,6 +69,8 @@ class World(Physics, Motion, Gripper, Sensing):
         self.time_s = 0.0
         self.steps = 0
         self.tracker = BaseTracker(self.robot.base_pose(), sigma_xy_m=0.002, sigma_yaw_rad=0.002)
+        self._commanded = self.robot.positions(ARM_HEAD_TORSO)
+        self._settled = dict(self._commanded)
         self._joint_offsets: dict[str, float] = {}
         self._arc_radius = reality.jaw_arc_radius_m()
         self._arc_neutral = reality.jaw_arc_neutral_m()
@@ -95,7 +97,7 @@ class World(Physics, Motion, Gripper, Sensing):
                    z: float = 0.0) -> int:
         """Place ``spec`` with its lowest point at height ``z``; return its body id."""
         nominal = ObjectPhysics(spec.mass_kg, spec.friction)
-        physics = self.reality.object_physics(nominal, self._object_rng)
+        physics = self.reality.object_physics(nominal)
         body = spawn(self.client, spec, (x, y, z), yaw, mass_kg=physics.mass_kg,
                      friction=physics.friction, com_offset=physics.com_offset_m)
         # Resting objects sleep until touched: a floor of sleeping objects costs nothing a step.

@@ -1,4 +1,5 @@
-"""Effects on motion: base odometry error, arm height error, joint error, command latency.
+"""Effects on motion: base odometry error and wheel slip, arm height error and sag, joint error,
+command latency.
 
 These are where the HSR's end-effector imprecision (Dex-Net MM Table I) comes from: a base that
 slips more the further and the more it turns, and arm joints that settle a little off target
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Effect
+from .base import BaseStep, Effect, JointCommand
 
 ARM_REVOLUTE = ("arm_flex", "arm_roll", "wrist_flex", "wrist_roll")
 
@@ -102,3 +103,63 @@ class Latency(Effect):
 
     def latency_s(self, rng: np.random.Generator) -> float:
         return max(0.0, self.params["mean_s"] + self.params["jitter_s"] * rng.standard_normal())
+
+
+class ArmSag(Effect):
+    """The arm sags under a held load: the lift settles lower the heavier the payload and the
+    further the arm reaches out, while its encoder reports the command.
+
+    sag = per_kg_mm x payload x |sin(arm_flex)|, arm_flex the commanded flex angle (zero with
+    the arm upright). It acts on every joint command given with a load in the jaws, the lift
+    commanded or not, and may take the lift below its software limit. Source: the HSR's
+    belt-driven lift and 1.2 kg payload rating; compliant light arms of this class give a few
+    millimetres per kilogram at full reach.
+    """
+
+    name = "arm_sag"
+    prior = {"per_kg_mm": (0.0, 30.0)}
+    defaults = {"per_kg_mm": 8.0}
+    source = __doc__
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._applied_m = 0.0
+
+    def on_joint_command(self, command: JointCommand,
+                         rng: np.random.Generator) -> dict[str, float]:
+        reach = abs(np.sin(command.posture["arm_flex"]))
+        sag_m = 1e-3 * self.params["per_kg_mm"] * command.payload_kg * reach
+        if "arm_lift" in command.commanded:
+            before = 0.0  # a fresh command: nothing of an earlier sag is left in it
+        elif sag_m == self._applied_m:
+            return dict(command.settle)
+        else:
+            before = self._applied_m
+        self._applied_m = sag_m
+        return {**command.settle, "arm_lift": command.settle["arm_lift"] + before - sag_m}
+
+
+class WheelSlip(Effect):
+    """The omni wheels slip more the faster the base drives, and the base creeps in yaw as it
+    goes: both along the path, period by period, so a long fast move loses more than a slow
+    one of the same length.
+
+    Per control period: (dx, dy) x (1 - loss_per_mps x |v|), and dyaw + drift x distance, the
+    drift's sign fixed per episode. Source: omni-wheel rollers on smooth concrete lose a few
+    percent at 0.3 m/s; a worn roller turns the base by a degree or two a metre.
+    """
+
+    name = "wheel_slip"
+    prior = {"loss_per_mps": (0.0, 0.5), "yaw_deg_per_m": (0.0, 5.0)}
+    defaults = {"loss_per_mps": 0.1, "yaw_deg_per_m": 1.0}
+    source = __doc__
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._sign = float(rng.choice((-1.0, 1.0)))
+
+    def on_base_step(self, step: BaseStep, rng: np.random.Generator) -> np.ndarray:
+        speed = float(np.hypot(step.velocity[0], step.velocity[1]))
+        keep = max(0.0, 1.0 - self.params["loss_per_mps"] * speed)
+        distance = float(np.hypot(step.increment[0], step.increment[1]))
+        creep = self._sign * np.deg2rad(self.params["yaw_deg_per_m"]) * distance
+        return np.array([step.increment[0] * keep, step.increment[1] * keep,
+                         step.increment[2] + creep])

@@ -1,4 +1,5 @@
-"""Effects on what the camera reports: depth noise, camera extrinsic error, lighting."""
+"""Effects on what the camera reports: depth noise, camera extrinsic error, head-tilt encoder
+bias, lighting."""
 
 from __future__ import annotations
 
@@ -6,15 +7,16 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ...robot.camera import Intrinsics
-from .base import Effect
+from .base import Effect, HeadState
 
 
 class DepthNoise(Effect):
     """Per-pixel Gaussian depth noise that grows towards the image corners and with distance.
 
     sigma(r, z) = sigma_center + (sigma_corner - sigma_center) (r / r_corner)^radial_power
-                  + per_metre (z - reference_distance), with r the pixel's distance to the
-    principal point and r_corner that of the image corner. Source: Dex-Net MM Sect. IV-A
+                  + per_metre max(z - reference_distance, 0), with r the pixel's distance to
+    the principal point and r_corner that of the image corner: nearer than the reference
+    distance the noise is the radial term alone. Source: Dex-Net MM Sect. IV-A
     (Xtion Pro Live on the HSR: ~2 mm at the centre, ~10 mm near the corners at ~0.95 m), and
     the growth of ~4 mm per metre it cites from Rauscher et al.
     """
@@ -38,8 +40,8 @@ class DepthNoise(Effect):
         r = np.hypot(u - k.cx, v - k.cy) / np.hypot(k.cx, k.cy)
         radial = r ** p["radial_power"]
         sigma_mm = (p["sigma_center_mm"] + (p["sigma_corner_mm"] - p["sigma_center_mm"]) * radial
-                    + p["per_metre_mm"] * (depth_m - p["reference_distance_m"]))
-        return np.maximum(sigma_mm, 0.0) * 1e-3
+                    + p["per_metre_mm"] * np.maximum(depth_m - p["reference_distance_m"], 0.0))
+        return sigma_mm * 1e-3
 
     def on_depth(self, depth_m: np.ndarray, k: Intrinsics, rng: np.random.Generator) -> np.ndarray:
         noisy = depth_m + rng.standard_normal(depth_m.shape) * self.sigma_m(depth_m, k)
@@ -93,3 +95,25 @@ class Lighting(Effect):
         tilt = np.deg2rad(self.params["light_tilt_deg"])
         lateral = np.array([np.cos(self._azimuth), np.sin(self._azimuth), 0.0])
         return np.cos(tilt) * np.asarray(direction) + np.sin(tilt) * lateral
+
+
+class HeadTiltBias(Effect):
+    """The head-tilt encoder reads off by a fixed angle: the camera looks a little higher or
+    lower than the kinematics say, turned about the real tilt axis (not about the camera's own
+    centre, as a calibration error would be).
+
+    The bias is +/- ``bias_deg``, its sign drawn per episode. Source: the HSR's head encoders
+    are zeroed by hand at start-up; a few tenths of a degree is common, a degree or two after a
+    knock.
+    """
+
+    name = "head_tilt_bias"
+    prior = {"bias_deg": (0.0, 2.0)}
+    defaults = {"bias_deg": 0.5}
+    source = __doc__
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._bias_rad = np.deg2rad(self.params["bias_deg"]) * float(rng.choice((-1.0, 1.0)))
+
+    def on_camera(self, T_world_camera: np.ndarray, head: HeadState) -> np.ndarray:
+        return head.tilted(T_world_camera, self._bias_rad)

@@ -118,14 +118,14 @@ class Heap:
             out.append((self.spec_of[body], tuple(position), tuple(orientation)))
         return out
 
-    def view(self, T_world_camera: np.ndarray, reality: Reality, rng: np.random.Generator,
+    def view(self, T_world_camera: np.ndarray, reality: Reality,
              k: Intrinsics = XTION) -> tuple[np.ndarray, np.ndarray]:
         """Return the depth image the sensor reports from ``T_world_camera`` (the reality's
-        depth effects applied) and the mask of pixels on objects, as a segmentation of the
-        frame would give it."""
+        depth effects applied, drawing from the effects' own streams) and the mask of pixels
+        on objects, as a segmentation of the frame would give it."""
         frame = render(self._client, k, T_world_camera, 0.0)
         on_object = np.isin(frame.segmentation, self.bodies)
-        return reality.depth(frame.depth_m, k, rng), on_object
+        return reality.depth(frame.depth_m, k), on_object
 
     def close(self) -> None:
         """Disconnect the heap's client."""
