@@ -72,7 +72,7 @@ class SlowGripperOnly(Effect):
 
 
 def _command(settle, commanded, posture, payload_kg):
-    return JointCommand(settle=settle, commanded=frozenset(commanded), posture=posture,
+    return JointCommand(settle=settle, commanded=tuple(commanded), posture=posture,
                         measured=posture, payload_kg=payload_kg, time_s=0.0)
 
 
@@ -121,7 +121,7 @@ def test_a_joint_command_shows_the_whole_posture_and_which_joints_were_named():
         world.move_joints({"arm_flex": -1.2})
         world.move_joints({"arm_lift": 0.2})
     last = recorder.seen[-1]
-    assert last.commanded == {"arm_lift", "torso_lift"}
+    assert last.commanded == ("arm_lift", "torso_lift")
     assert last.posture["arm_flex"] == pytest.approx(-1.2)
     assert last.settle["arm_flex"] == pytest.approx(-1.2)
     assert last.payload_kg == 0.0
@@ -249,3 +249,26 @@ def test_every_example_in_the_effects_docs_runs_in_a_world():
         world.command_gripper(0.1)
         frame = world.capture()
     assert frame.depth_m.shape == (XTION.height, XTION.width)
+
+
+DRAWS_SCRIPT = """
+from executive.world.reality import load_reality, reality_path
+from executive.world.world import World
+with World(seed=4, reality=load_reality(reality_path("workshop"))) as world:
+    world.move_joints({"wrist_roll": 0.3, "arm_flex": -1.0, "arm_roll": 0.2, "arm_lift": 0.2})
+    world.move_base((0.2, 0.1, 0.1))
+    print(repr(sorted(world.robot.positions().items())))
+"""
+
+
+def test_the_same_seed_gives_the_same_motion_in_processes_with_different_hash_seeds():
+    import os
+    import subprocess
+    import sys
+    outputs = []
+    for hash_seed in ("1", "2"):
+        done = subprocess.run([sys.executable, "-c", DRAWS_SCRIPT], capture_output=True,
+                              text=True, check=True,
+                              env={**os.environ, "PYTHONHASHSEED": hash_seed})
+        outputs.append(done.stdout.splitlines()[-1])
+    assert outputs[0] == outputs[1]

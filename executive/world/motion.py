@@ -100,12 +100,13 @@ class Motion:
         commanded = {j: float(np.clip(q, *JOINT_LIMITS[j])) for j, q in commanded.items()}
         self._commanded.update(commanded)
         command = JointCommand(
-            settle={**self._settled, **commanded}, commanded=frozenset(commanded),
+            settle={**self._settled, **commanded}, commanded=tuple(commanded),
             posture=dict(self._commanded), measured=self.robot.positions(ARM_HEAD_TORSO),
             payload_kg=self.truth.payload_kg(), time_s=self.time_s)
         settle = self.reality.joint_command(command)
-        moved = {j: float(np.clip(q, *hard_limits(j))) for j, q in settle.items()
-                 if j in commanded or q != self._settled[j]}
+        # The commanded joints first, in the command's order, as the trajectory drives them.
+        changed = [j for j in settle if j not in commanded and settle[j] != self._settled[j]]
+        moved = {j: float(np.clip(settle[j], *hard_limits(j))) for j in (*commanded, *changed)}
         self._settled.update(moved)
         for joint, q in moved.items():
             self._joint_offsets[joint] = q - self._commanded[joint]

@@ -57,7 +57,8 @@ class JointCommand:
     """A command to the arm, head and torso joints, as ``on_joint_command`` sees it.
 
     ``settle`` is where every arm, head and torso joint would settle without this effect: the
-    joints named by the command (``commanded``) at their command, after earlier effects, the
+    joints named by the command (``commanded``, in the command's order: effects draw a number
+    per joint in turn) at their command, after earlier effects, the
     others where they settled last time. ``posture`` is every joint's latest command (the ones
     not in this command keep their last), within the joints' software limits; ``measured`` is
     where the joints really are as the command is given; ``payload_kg`` the mass held in the
@@ -65,7 +66,7 @@ class JointCommand:
     """
 
     settle: Mapping[str, float]
-    commanded: frozenset[str]
+    commanded: tuple[str, ...]
     posture: Mapping[str, float]
     measured: Mapping[str, float]
     payload_kg: float
