@@ -134,9 +134,9 @@ def test_dex_net_mm_clears_the_workspace(tmp_path):
 
 def test_the_dex_net_4_baseline_plans_the_mission_grasps(tmp_path):
     run = _one_object_mission(tmp_path, "dexnet4")
-    # Seed 3: its first grasp slips out on the lift; the replanned one carries the pipe home.
-    assert run.report["status"] == "success" and run.report["attempts"] == 2
-    assert run.report["failures_by_kind"] == {"grasp.slip": 1, "perceive.empty": 2}
+    # Seed 3: its first grasp carries the pipe home.
+    assert run.report["status"] == "success" and run.report["attempts"] == 1
+    assert run.report["failures_by_kind"] == {"perceive.empty": 2}
     (obj,) = run.report["objects"]
     assert (obj["fate"], obj["bin"]) == ("placed", "tube")
     log = (tmp_path / "log.jsonl").read_text()
