@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from rich.console import Console
 
 from .commands.bench import add_bench_parsers
+from .commands.diagnosis import add_diagnosis_parsers
 from .commands.grasp import add_grasp_parsers
 from .commands.mission import add_mission_parsers
 from .commands.train import add_train_parsers
@@ -32,6 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_parsers(commands)
     add_grasp_parsers(commands)
     add_bench_parsers(commands)
+    add_diagnosis_parsers(commands)
     return parser
 
 

@@ -17,6 +17,7 @@ import py_trees
 
 from .behaviours import keys
 from .behaviours.context import MissionContext
+from .behaviours.stage import Stage
 from .behaviours.tree import build_root
 from .fault_seam import FaultSeam
 from .faults import FaultInjector, FaultSpec
@@ -45,6 +46,13 @@ class RunOptions:
     rerun_path: str | None = None
     on_tick: Callable[[py_trees.trees.BehaviourTree], None] | None = None
     on_record: Callable[[dict], None] | None = None
+    log_truth: bool = True
+    """Whether the trial log carries the seed and each record's ``truth`` (for scoring). A log
+    collected as "real" data carries neither: ``on_truth`` receives them instead."""
+    on_truth: Callable[[dict], None] | None = None
+    on_scene: Callable[[object, Sequence[int]], None] | None = None
+    """Called once the scene is laid out, with the world's truth view and the objects' bodies
+    (for experiments that score against where things really were)."""
 
 
 @dataclass
@@ -85,16 +93,22 @@ def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionR
     world = World(seed=seed, reality=load_reality(mission.world.reality))
     rng = np.random.default_rng(seed)
     bodies = build_scene(world, mission, rng)
-    log = TrialLog(options.log_path, {"mission": mission.name, "seed": seed,
-                                      "objects": len(bodies), "policy": mission.policy.name,
-                                      "controller": mission.controller.name})
+    if options.on_scene is not None:
+        options.on_scene(world.truth, bodies)
+    root = build_root()
+    header = {"mission": mission.name, "objects": len(bodies), "policy": mission.policy.name,
+              "controller": mission.controller.name, "stages": stage_names(root)}
+    if options.log_truth:
+        header["seed"] = seed
+    log = TrialLog(options.log_path, header)
     recorder = None
     if options.rerun_path:
         from .record.rerun_log import RerunRecorder
 
         recorder = RerunRecorder(options.rerun_path, mission.name)
     try:
-        return _tick_to_end(mission, world, bodies, seed, log, recorder, classifier, options)
+        return _tick_to_end(mission, world, root, bodies, seed, log, recorder, classifier,
+                            options)
     finally:
         log.close()
         if recorder is not None:
@@ -102,20 +116,31 @@ def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionR
         world.close()
 
 
-def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: int,
-                 log: TrialLog, recorder, classifier: AppearanceClassifier,
-                 options: RunOptions) -> MissionRun:
+def stage_names(root: py_trees.behaviour.Behaviour) -> list[str]:
+    """Return the names of the stages in the tree under ``root``, in the order they run."""
+    return list(dict.fromkeys(n.stage for n in root.iterate() if isinstance(n, Stage)))
+
+
+def _tick_to_end(mission: Mission, world: World, root: py_trees.behaviour.Behaviour,
+                 bodies: Sequence[int], seed: int, log: TrialLog, recorder,
+                 classifier: AppearanceClassifier, options: RunOptions) -> MissionRun:
     robot = SimulatedRobot(world)
-    root = build_root()
     tree = py_trees.trees.BehaviourTree(root)
     reader = tree.root.attach_blackboard_client("runner", namespace=keys.NAMESPACE)
     for key in (keys.TARGET, keys.CANDIDATE, keys.CANDIDATES, keys.SCENE):
         reader.register_key(key, access=py_trees.common.Access.READ)
 
     identities: dict[int, tuple[object, dict]] = {}
+    truths: list[dict] = []
 
     def record(entry: dict) -> None:
-        entry["truth"] = _truth(world, bodies, reader, identities)
+        truth = _truth(world, bodies, reader, identities)
+        if entry.get("type") == "stage":
+            truths.append(truth)
+        if options.log_truth:
+            entry["truth"] = truth
+        elif options.on_truth is not None:
+            options.on_truth(truth)
         log.write(entry)
         if recorder is not None:
             recorder.stage(entry, world, robot, _stage_view(reader))
@@ -148,7 +173,8 @@ def _tick_to_end(mission: Mission, world: World, bodies: Sequence[int], seed: in
             options.on_tick(tree)
     world.restore_friction()
     world.settle(1.0)
-    report = build_report(mission, seed, world, bodies, log, context, root.status.value)
+    report = build_report(mission, seed, world, bodies, log, context, root.status.value,
+                          truths)
     overhead_ms = 1e3 * max(tick_wall - context.busy_s, 0.0) / max(ticks, 1)
     report["tick_overhead_ms"] = overhead_ms
     report["ticks"] = ticks

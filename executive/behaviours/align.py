@@ -19,8 +19,8 @@ class AlignCylinder(Stage):
     def run(self) -> dict:
         ctx = self.context
         refined, close = align(ctx.robot, self.bb.get(keys.CANDIDATE),
-                                    self.bb.get(keys.TARGET), ctx.planner, ctx.classifier,
-                                    ctx.rng, self.bb.get(keys.EXCLUDED))
+                               self.bb.get(keys.TARGET), ctx.planner, ctx.classifier,
+                               ctx.rng, self.bb.get(keys.EXCLUDED), signals=self.signals)
         self.bb.set(keys.CANDIDATE, refined)
         return {**refined.as_dict(), "close_label": close.label}
 

@@ -14,7 +14,7 @@ class Drop(Stage):
     table_row = "drop"
 
     def run(self) -> dict:
-        return {"width_m": drop(self.context.robot)}
+        return {"width_m": drop(self.context.robot, self.signals)}
 
     def describe(self, outputs: dict) -> str:
         return "released into the bin"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..skills.perception import span_along
 from ..skills.stages.grasp import grasp, grasp_whole_body
 from . import keys
 from .stage import Stage
@@ -18,10 +19,13 @@ class Grasp(Stage):
     def run(self) -> dict:
         ctx = self.context
         candidate = self.bb.get(keys.CANDIDATE)
+        target = self.bb.get(keys.TARGET)
+        self.signals.note("seen_width_mm", 1e3 * span_along(target, candidate.pose.theta), 2)
+        self.signals.note("opening_mm", 1e3 * candidate.width_m, 2)
         if ctx.controller.whole_body:
-            width = grasp_whole_body(ctx.robot, candidate, ctx.controller)
+            width = grasp_whole_body(ctx.robot, candidate, ctx.controller, self.signals)
         else:
-            width = grasp(ctx.robot, candidate, self.bb.get(keys.TARGET).height_m)
+            width = grasp(ctx.robot, candidate, target.height_m, self.signals)
         self.bb.set(keys.HELD_WIDTH, width)
         return {"width_m": width}
 

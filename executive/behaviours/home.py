@@ -16,7 +16,7 @@ class ReturnHome(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        return_home(ctx.robot)
+        return_home(ctx.robot, self.signals)
         ctx.recovery.placed()
         keys.publish(self.bb, ctx.recovery.ledger)
         return {}

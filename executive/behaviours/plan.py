@@ -20,6 +20,9 @@ class PlanGrasp(Stage):
         ranked = plan_all(ctx.planner, self.bb.get(keys.TARGET), scene.observation,
                                self.bb.get(keys.EXCLUDED))
         candidate = ranked[0]
+        self.signals.note("quality", candidate.quality)
+        self.signals.note("planned_height_mm", 1e3 * candidate.pose.z, 2)
+        self.signals.note("candidates", len(ranked))
         self.bb.set(keys.CANDIDATES, ranked)
         self.bb.set(keys.CANDIDATE, candidate)
         return candidate.as_dict()

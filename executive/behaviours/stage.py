@@ -10,6 +10,7 @@ from py_trees.common import Status
 
 from ..robot.errors import DeadlineExceeded, MotionTimeout
 from ..skills.failures import SkillFailure
+from ..skills.signals import Signals
 from . import keys
 from .context import MissionContext
 
@@ -18,7 +19,8 @@ class Stage(py_trees.behaviour.Behaviour):
     """One stage of the declutter loop.
 
     Subclasses set ``stage`` and implement ``run()``, which calls one skill through
-    ``self.context``, reads and writes ``self.bb`` and returns what to log. ``update()``:
+    ``self.context`` (handing it ``self.signals`` to note what it observes), reads and writes
+    ``self.bb`` and returns what to log. ``update()``:
 
     - SUCCESS when ``run()`` returns; ``feedback_message`` says what was done;
     - FAILURE when the skill raised SkillFailure, a motion was blocked, or the stage overran
@@ -77,6 +79,7 @@ class Stage(py_trees.behaviour.Behaviour):
         ctx.set_deadline(started_s + ctx.timeouts_s.get(self.stage, 600.0))
         record: dict = {"type": "stage", "stage": self.stage, "attempt": attempt,
                         "object": self._object(), "faults": fired}
+        self.signals = Signals()
         try:
             skipped = self.skip_reason()
             if skipped is None:
@@ -97,6 +100,7 @@ class Stage(py_trees.behaviour.Behaviour):
         finally:
             ctx.set_deadline(None)
             ctx.faults.disarm()
+        record["signals"] = self.signals.values
         record["sim_s"] = ctx.robot.time_s - started_s
         record["compute_ms"] = 1e3 * (time.perf_counter() - wall)
         record["t_s"] = ctx.robot.time_s

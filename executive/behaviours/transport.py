@@ -17,8 +17,8 @@ class Transport(Stage):
     def run(self) -> dict:
         ctx = self.context
         label = self.bb.get(keys.TARGET).label
-        width = transport(ctx.robot, bin_for(label, ctx.bins),
-                               self.bb.get(keys.HELD_WIDTH))
+        width = transport(ctx.robot, bin_for(label, ctx.bins), self.bb.get(keys.HELD_WIDTH),
+                          self.signals)
         return {"bin": label, "width_m": width}
 
     def describe(self, outputs: dict) -> str:

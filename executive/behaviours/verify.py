@@ -15,7 +15,8 @@ class VerifyLift(Stage):
     table_row = "execution"
 
     def run(self) -> dict:
-        return {"width_m": verify_lift(self.context.robot, self.bb.get(keys.HELD_WIDTH))}
+        return {"width_m": verify_lift(self.context.robot, self.bb.get(keys.HELD_WIDTH),
+                                       self.signals)}
 
     def describe(self, outputs: dict) -> str:
         return f"held 5 s at 30 cm, jaws at {outputs['width_m'] * 1e3:.0f} mm"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import py_trees
@@ -15,6 +16,7 @@ from rich.table import Table
 from ..configfile import ConfigError, Problem
 from ..faults import parse_fault
 from ..mission import load_mission, validate
+from .diagnosis import reality_files
 
 STAGE_COUNT = 9
 
@@ -92,6 +94,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from ..skills.classify import ModelFileError
 
     mission = load_mission(args.mission)
+    realities = reality_files(args.reality)
+    if realities:
+        mission = replace(mission, world=replace(mission.world, reality=realities))
     options = RunOptions(seed=args.seed, inject=_inject(args, args.mission),
                          log_path=args.log or mission.outputs.log,
                          rerun_path=args.rerun or mission.outputs.rerun)
@@ -182,6 +187,9 @@ def add_mission_parsers(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--show-tree", action="store_true", help="redraw the tree as it ticks")
     run.add_argument("--inject", action="append", metavar="SPEC",
                      help="inject a fault: NAME@ATTEMPT or NAME:PROBABILITY (repeatable)")
+    run.add_argument("--reality", action="append", metavar="FILE|NAME",
+                     help="reality file or packaged name (repeatable): the whole reality, "
+                     "replacing the mission's own list")
     run.add_argument("--json", action="store_true", help="print the report as JSON")
     run.set_defaults(handler=cmd_run)
     check = commands.add_parser("validate", help="check mission files without running them")

@@ -31,10 +31,12 @@ def _on_workspace(position: np.ndarray) -> bool:
 
 
 def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
-                 context, status: str) -> dict:
-    """Return the report of a finished run (see docs/missions.md for its fields)."""
+                 context, status: str, truths: Sequence[dict]) -> dict:
+    """Return the report of a finished run (see docs/missions.md for its fields); ``truths``
+    holds the true object of each of the log's stage records, in order."""
     stage_records = log.stages()
-    attempts = Counter(r["truth"].get("object") for r in stage_records if r["stage"] == "grasp")
+    attempts = Counter(t.get("object") for r, t in zip(stage_records, truths, strict=True)
+                       if r["stage"] == "grasp")
     failures = Counter(r["failure"]["kind"] for r in stage_records if r["outcome"] == "failure")
     objects = []
     for body in bodies:

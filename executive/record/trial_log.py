@@ -11,7 +11,7 @@ from typing import IO
 
 import numpy as np
 
-SCHEMA = "executive.trial_log/1"
+SCHEMA = "executive.trial_log/2"
 
 
 def _plain(value: object) -> object:

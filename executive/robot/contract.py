@@ -87,6 +87,8 @@ class RobotInterface(Protocol):
         ...
 
     def localise(self, sigma_xy_m: float = 0.01, sigma_yaw_rad: float = 0.005,
-                 scans: int = 5) -> None:
-        """Correct the base estimate with ``scans`` localisation fixes while standing still."""
+                 scans: int = 5) -> np.ndarray:
+        """Correct the base estimate with ``scans`` localisation fixes while standing still;
+        return the first fix's residual: the fix less the pose believed before it (dx, dy,
+        dyaw, world frame), which is how far odometry had drifted."""
         ...

@@ -17,6 +17,7 @@ import numpy as np
 from ..geometry import apply
 from ..robot.camera import deproject
 from ..robot.observation import Observation
+from .signals import DISCARD, Signals
 
 MIN_HEIGHT_M = 0.005
 MIN_AREA_PX = 25
@@ -95,11 +96,13 @@ def fit_floor(points: np.ndarray, rng: np.random.Generator, iterations: int = 60
 
 
 def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float, float]],
-            base_xy: np.ndarray, rng: np.random.Generator) -> list[Detection]:
+            base_xy: np.ndarray, rng: np.random.Generator,
+            signals: Signals = DISCARD) -> list[Detection]:
     """Return the objects standing on the floor inside ``workspace`` ((x0, x1), (y0, y1)).
 
     Depth is median-filtered first (the Xtion's noise is per pixel); a region is an object when
-    it covers at least MIN_AREA_PX pixels more than MIN_HEIGHT_M above the fitted floor.
+    it covers at least MIN_AREA_PX pixels more than MIN_HEIGHT_M above the fitted floor. The
+    floor fit and the floor's colour are noted in ``signals`` (``note_floor``).
     """
     depth = cv2.medianBlur(obs.depth_m.astype(np.float32), 5).astype(np.float64)
     valid = depth > 0
@@ -114,6 +117,7 @@ def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float,
               & (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
                  > ROBOT_CLEARANCE_M))
     near_floor = valid & inside & (np.abs(height) < MIN_HEIGHT_M)
+    note_floor(signals, floor, sample, obs.rgb[near_floor], base_xy)
     coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
     candidate = valid & inside & (height < 0.4)
     # Depth noise leaves specks that an opening removes; colour does not, and opening it would
@@ -134,6 +138,47 @@ def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float,
         top = float(np.percentile(height[region], 95))
         detections.append(Detection(region, pts, pts.mean(axis=0), top, (u, v, u + w, v + h)))
     return detections
+
+
+def note_floor(signals: Signals, floor: Plane, sample: np.ndarray, floor_rgb: np.ndarray,
+               base_xy: np.ndarray, tolerance_m: float = 0.006) -> None:
+    """Note the fitted floor: ``floor_residual_mm`` (RMS height of the fit's inliers),
+    ``floor_tilt_deg`` (its normal from vertical), ``floor_height_mm`` (its height under the
+    base), and ``floor_rgb_mean`` / ``floor_rgb_std`` of the bare floor's pixels."""
+    heights = floor.height(sample)
+    inliers = heights[np.abs(heights) < tolerance_m]
+    signals.note("floor_residual_mm", 1e3 * float(np.sqrt(np.mean(inliers**2)))
+                 if len(inliers) else float("nan"))
+    signals.note("floor_tilt_deg", np.degrees(np.arccos(min(1.0, float(floor.normal[2])))))
+    at_base = np.array([base_xy[0], base_xy[1], 0.0])
+    signals.note("floor_height_mm", -1e3 * float(floor.height(at_base[None])[0]), 2)
+    if len(floor_rgb):
+        signals.note("floor_rgb_mean", floor_rgb.mean(axis=0), 2)
+        signals.note("floor_rgb_std", floor_rgb.std(axis=0), 2)
+
+
+def footprint(detection: Detection) -> tuple[float, float, float]:
+    """Return the detection's footprint on the floor: its length and width along its principal
+    axes (metres, the 2nd to 98th percentile of its points) and the long axis' yaw (radians,
+    in [-pi/2, pi/2))."""
+    xy = detection.footprint - detection.footprint.mean(axis=0)
+    if len(xy) < 3:
+        return 0.0, 0.0, 0.0
+    _, vectors = np.linalg.eigh(np.cov(xy.T))
+    axes = xy @ vectors[:, ::-1]
+    spans = np.percentile(axes, 98, axis=0) - np.percentile(axes, 2, axis=0)
+    yaw = float(np.arctan2(vectors[1, -1], vectors[0, -1]))
+    yaw = (yaw + np.pi / 2) % np.pi - np.pi / 2
+    return float(spans[0]), float(spans[1]), yaw
+
+
+def span_along(detection: Detection, theta: float) -> float:
+    """Return the detection's extent (metres, 2nd to 98th percentile of its points) along the
+    floor direction at angle ``theta``: how wide the jaws see it across their axis."""
+    if len(detection.points) < 2:
+        return 0.0
+    along = detection.footprint @ np.array([np.cos(theta), np.sin(theta)])
+    return float(np.percentile(along, 98) - np.percentile(along, 2))
 
 
 def colour_contrast(rgb: np.ndarray, floor: np.ndarray) -> np.ndarray:

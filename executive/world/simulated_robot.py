@@ -12,7 +12,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..geometry import planar
+from ..geometry import planar, wrap_angle
 from ..robot.hsr import BASE_JOINTS
 from ..robot.observation import Observation
 from .camera import Frame
@@ -110,13 +110,19 @@ class SimulatedRobot:
         self._world.wait(seconds)
 
     def localise(self, sigma_xy_m: float = 0.01, sigma_yaw_rad: float = 0.005,
-                 scans: int = 5) -> None:
+                 scans: int = 5) -> np.ndarray:
         """Correct the base estimate with localisation fixes (scan matching against the map),
         ``scans`` of them while standing still for a second.
 
         Each fix is the true pose plus noise of the given size, as a laser localiser reports it.
+        Returns the first fix less the pose believed before it (dx, dy, dyaw).
         """
-        for _ in range(scans):
+        residual = np.zeros(3)
+        for scan in range(scans):
             self._world.wait(1.0 / scans)
             fix = self._world.localisation_fix(sigma_xy_m, sigma_yaw_rad)
+            if scan == 0:
+                residual = fix - self._world.tracker.pose
+                residual[2] = wrap_angle(residual[2])
             self._world.tracker.update(fix, sigma_xy_m, sigma_yaw_rad)
+        return residual

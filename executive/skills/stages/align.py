@@ -14,6 +14,7 @@ from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner
 from ..perception import Detection, nearest
+from ..signals import DISCARD, Signals
 from .perceive import look
 from .plan import plan
 
@@ -23,21 +24,28 @@ RELOCATE_TOLERANCE_M = 0.06
 
 def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,
           planner: GraspPlanner, classifier: AppearanceClassifier, rng: np.random.Generator,
-          exclude: Sequence[GraspPose] = (), check_class: bool = True
-          ) -> tuple[GraspCandidate, Detection]:
+          exclude: Sequence[GraspPose] = (), check_class: bool = True,
+          signals: Signals = DISCARD) -> tuple[GraspCandidate, Detection]:
     """Stand the graspable cylinder over the grasp, look again from close and refine it.
 
     Returns the refined grasp and the close-up detection. Raises SkillFailure
     control.base_error when the object is not near where it should be after the move,
     perceive.misclassify when the close view disagrees with the first class (if
     ``check_class``), and
-    control.ik_fail when the grasp height is outside the arm lift's range.
+    control.ik_fail when the grasp height is outside the arm lift's range. Notes the close
+    view's floor and depth (``look``), ``close_offset_mm`` (where the close view sees the object
+    against where the survey saw it, base frame), and the refined grasp's ``quality`` and
+    ``planned_height_mm``.
     """
     robot.move_joints(control.LOOK)
     control.align_cylinder(robot, candidate.pose.position[:2])
-    scene = look(robot, classifier, rng, tilt_deg=14.0)
+    scene = look(robot, classifier, rng, tilt_deg=14.0, signals=signals)
     close = nearest(list(scene.detections), candidate.pose.position[:2])
-    offset = float(np.hypot(*(close.centroid[:2] - detection.centroid[:2])))
+    seen = close.centroid[:2] - detection.centroid[:2]
+    c, s = np.cos(robot.base_pose()[2]), np.sin(robot.base_pose()[2])
+    signals.note("close_offset_mm", 1e3 * np.array([c * seen[0] + s * seen[1],
+                                                    -s * seen[0] + c * seen[1]]), 2)
+    offset = float(np.hypot(*seen))
     if offset > RELOCATE_TOLERANCE_M:
         raise SkillFailure("control.base_error", f"after the base move the object is "
                            f"{offset * 1e3:.0f} mm from where it was seen")
@@ -45,6 +53,8 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
         raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
                            f"({close.confidence:.0%}), first view said {detection.label}")
     refined = plan(planner, close, scene.observation, exclude)
+    signals.note("quality", refined.quality)
+    signals.note("planned_height_mm", 1e3 * refined.pose.z, 2)
     lift = control.cylinder_lift(robot, refined.pose.z)
     if not 0.0 <= lift <= 0.69:
         raise SkillFailure("control.ik_fail", f"grasp height {refined.pose.z * 1e3:.0f} mm "

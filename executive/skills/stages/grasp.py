@@ -10,6 +10,7 @@ from .. import control
 from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate
+from ..signals import DISCARD, Signals
 
 EMPTY_JAWS_M = 0.003
 """A closed gripper narrower than this holds nothing."""
@@ -37,13 +38,15 @@ the lift's own error stays within about 7 mm."""
 
 
 def grasp(robot: RobotInterface, candidate: GraspCandidate,
-          object_height_m: float | None = None) -> float:
+          object_height_m: float | None = None, signals: Signals = DISCARD) -> float:
     """Open, descend in the cylinder posture, close; return the measured jaw width. A grasp
     planned below FLOOR_GRASP_TCP_M is taken from the floor (``_grasp_from_floor``) unless the
     object was seen FLOOR_GRASP_MAX_HEIGHT_M tall or taller (``object_height_m``).
 
     Raises SkillFailure grasp.collision when the hand is blocked on the way down and grasp.miss
-    when the jaws close on nothing.
+    when the jaws close on nothing. Notes ``floor_grasp``, for a floor grasp ``touch_height_mm``
+    (where the wrist sensor stopped the descent, against the floor's 0), and
+    ``close_width_mm`` (the jaws at close) in ``signals``.
     """
     pose = candidate.pose
     robot.command_gripper(candidate.width_m)
@@ -52,10 +55,12 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate,
              "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
     robot.move_joints(above)
     low_object = object_height_m is None or object_height_m < FLOOR_GRASP_MAX_HEIGHT_M
-    if pose.z < FLOOR_GRASP_TCP_M and low_object:
-        return _grasp_from_floor(robot, candidate, above)
+    from_floor = pose.z < FLOOR_GRASP_TCP_M and low_object
+    signals.note("floor_grasp", from_floor)
+    if from_floor:
+        return _grasp_from_floor(robot, candidate, above, signals)
     _descend(robot, above, control.cylinder_lift(robot, pose.z))
-    return _close_on_object(robot, candidate)
+    return _close_on_object(robot, candidate, signals=signals)
 
 
 def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
@@ -71,26 +76,28 @@ def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
 
 
 def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
-                      above: dict[str, float]) -> float:
+                      above: dict[str, float], signals: Signals) -> float:
     """Descend until the tips touch the floor, then close keeping them on it; return the
     jaw width. Raises SkillFailure grasp.collision when the tips touch down on the object,
     grasp.miss when the jaws close on nothing."""
     floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
     _descend(robot, above, floor_lift - FLOOR_PROBE_M, TOUCH_FORCE_N)
     touched_at = robot.joints()["arm_lift"] - floor_lift
+    signals.note("touch_height_mm", 1e3 * touched_at, 2)
     if touched_at > FLOOR_BAND_M:
         robot.move_joints(above)
         raise SkillFailure("grasp.collision", f"the tips touched down {touched_at * 1e3:.0f} mm "
                            "above the floor: they are on the object")
-    return _close_on_object(robot, candidate, follow_surface=True)
+    return _close_on_object(robot, candidate, follow_surface=True, signals=signals)
 
 
 def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
-                     follow_surface: bool = False) -> float:
+                     follow_surface: bool = False, signals: Signals = DISCARD) -> float:
     """Close the jaws (the tips kept on the floor with ``follow_surface``); return the width.
     Raises SkillFailure grasp.miss when they close on nothing, grasp.collision when they
     cannot close at all (the hand sits on the object)."""
     width = robot.command_gripper(0.0, follow_surface=follow_surface)
+    signals.note("close_width_mm", 1e3 * width, 2)
     if width < EMPTY_JAWS_M:
         control.lift(robot, 0.1)
         raise SkillFailure("grasp.miss", f"gripper closed to {width * 1e3:.1f} mm: "
@@ -103,7 +110,7 @@ def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
 
 
 def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
-                     controller: control.Controller) -> float:
+                     controller: control.Controller, signals: Signals = DISCARD) -> float:
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
     descend, close; return the measured jaw width.
 
@@ -118,4 +125,4 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
         controller.reach(robot, pose)
     except MotionTimeout:
         raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
-    return _close_on_object(robot, candidate)
+    return _close_on_object(robot, candidate, signals=signals)

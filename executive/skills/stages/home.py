@@ -7,17 +7,21 @@ import numpy as np
 
 from ...robot.contract import RobotInterface
 from .. import control
+from ..signals import DISCARD, Signals
 
 HOME = np.zeros(3)
 """The survey pose (x, y, yaw) the robot returns to after every object."""
 
 
-def return_home(robot: RobotInterface) -> None:
+def return_home(robot: RobotInterface, signals: Signals = DISCARD) -> None:
     """Back away from whatever is in front, drive to the survey pose and correct the base
-    estimate there."""
+    estimate there. Notes the localisation fix's residual there (``localisation_residual_mm``
+    as dx, dy; ``localisation_residual_deg``): how far odometry drifted on the way."""
     back_off(robot, 0.2)
     control.go_to(robot, HOME)
-    robot.localise()
+    residual = robot.localise()
+    signals.note("localisation_residual_mm", 1e3 * residual[:2], 2)
+    signals.note("localisation_residual_deg", np.degrees(residual[2]), 3)
 
 
 def back_off(robot: RobotInterface, distance_m: float = 0.15) -> None:

@@ -14,6 +14,7 @@ from .. import control
 from ..classify import AppearanceClassifier
 from ..failures import SkillFailure
 from ..perception import Detection, missing_fraction, segment
+from ..signals import DISCARD, Signals
 
 SURVEY_TILT_DEG = 34.0
 """Optical axis from vertical for the survey view from home: the whole workspace in view."""
@@ -37,8 +38,11 @@ def survey_posture(tilt_deg: float = SURVEY_TILT_DEG) -> dict[str, float]:
 
 
 def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random.Generator,
-         ignore: Sequence[np.ndarray] = (), tilt_deg: float = SURVEY_TILT_DEG) -> Scene:
+         ignore: Sequence[np.ndarray] = (), tilt_deg: float = SURVEY_TILT_DEG,
+         signals: Signals = DISCARD) -> Scene:
     """Capture a frame and return the labelled objects in it, less those near ``ignore``.
+    Notes the frame's missing depth (``central_hole_fraction``, ``invalid_depth_fraction``) and
+    the floor (``perception.note_floor``) in ``signals``.
 
     Raises SkillFailure camera.depth_hole when the frame is missing depth in its centre, and
     perceive.empty when no object is seen.
@@ -46,10 +50,12 @@ def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random
     robot.move_joints(survey_posture(tilt_deg))
     obs = robot.capture()
     hole = missing_fraction(obs)
+    signals.note("central_hole_fraction", hole)
+    signals.note("invalid_depth_fraction", float(np.mean(obs.depth_m <= 0)))
     if hole > DEPTH_HOLE_FRACTION:
         raise SkillFailure("camera.depth_hole",
                            f"{hole:.0%} of the central image has no depth")
-    found = segment(obs, workspace_bounds(), robot.base_pose()[:2], rng)
+    found = segment(obs, workspace_bounds(), robot.base_pose()[:2], rng, signals)
     found = [d for d in found
              if all(np.hypot(*(d.centroid[:2] - p[:2])) > SKIPPED_RADIUS_M for p in ignore)]
     if not found:

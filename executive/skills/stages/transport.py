@@ -7,6 +7,7 @@ import numpy as np
 from ...robot.contract import RobotInterface
 from .. import control
 from ..failures import SkillFailure
+from ..signals import DISCARD, Signals
 from .verify import lost_hold
 
 BIN_LANE_M = 0.6
@@ -18,8 +19,10 @@ def bin_for(label: str, bins: dict[str, tuple[float, float]]) -> np.ndarray:
     return np.asarray(bins[label], dtype=float)
 
 
-def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float) -> float:
-    """Carry the held object over ``bin_xy``; return the jaw width on arrival.
+def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float,
+              signals: Signals = DISCARD) -> float:
+    """Carry the held object over ``bin_xy``; return the jaw width on arrival. Notes the
+    jaws' width at the end of each leg (``leg_widths_mm``: along the lane, up to the bin).
 
     The base drives along the lane in front of the bins, then up to the bin facing it, so it
     never cuts a corner through a neighbouring bin. Raises SkillFailure transport.drop when the
@@ -34,10 +37,13 @@ def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float) ->
     robot.move_joints(carry)
     lane = np.array([bin_xy[0] + BIN_LANE_M, bin_xy[1], np.pi])
     width = robot.gripper_width()
+    widths: list[float] = []
     for leg in (lambda: control.go_to(robot, lane),
                 lambda: control.align_cylinder(robot, bin_xy)):
         leg()
         width = robot.gripper_width()
+        widths.append(1e3 * width)
+        signals.note("leg_widths_mm", widths, 2)
         if lost_hold(width, held_width_m):
             raise SkillFailure("transport.drop", f"jaws closed from {held_width_m * 1e3:.0f} "
                                f"to {width * 1e3:.0f} mm on the way to the bin: the object fell")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ...robot.contract import RobotInterface
 from .. import control
 from ..failures import SkillFailure
+from ..signals import DISCARD, Signals
 from .grasp import EMPTY_JAWS_M
 
 LOST_GRIP_M = 0.010
@@ -21,15 +22,19 @@ def lost_hold(width_m: float, held_width_m: float) -> bool:
     return width_m < held_width_m - LOST_GRIP_M or width_m < EMPTY_JAWS_M
 
 
-def verify_lift(robot: RobotInterface, held_width_m: float) -> float:
-    """Lift 30 cm and hold 5 s (the paper's success test); return the jaw width after.
+def verify_lift(robot: RobotInterface, held_width_m: float,
+                signals: Signals = DISCARD) -> float:
+    """Lift 30 cm and hold 5 s (the paper's success test); return the jaw width after. Notes
+    the jaws' ``lift_width_mm`` (after the lift) and ``hold_width_mm`` (after the hold).
 
     Raises SkillFailure grasp.slip when the jaws have closed past their grip: the object
     slipped out during the lift or the hold.
     """
     control.lift(robot, LIFT_CHECK_M)
+    signals.note("lift_width_mm", 1e3 * robot.gripper_width(), 2)
     robot.wait(HOLD_CHECK_S)
     width = robot.gripper_width()
+    signals.note("hold_width_mm", 1e3 * width, 2)
     if lost_hold(width, held_width_m):
         raise SkillFailure("grasp.slip", f"jaws closed from {held_width_m * 1e3:.0f} to "
                            f"{width * 1e3:.0f} mm during the {HOLD_CHECK_S:.0f} s hold: the "
