@@ -1,7 +1,8 @@
 """The ``executive`` command line.
 
 Every command prints a readable table, or JSON with ``--json``. Bad input (a mission or reality
-file with problems) prints every problem as FILE:LINE:COL: field: message and exits with 2.
+file with problems) prints every problem as FILE:LINE:COL: field: message, a bad trial log as
+FILE:LINE: field: message, and exits with 2.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from .commands.mission import add_mission_parsers
 from .commands.train import add_train_parsers
 from .commands.world import add_world_parser
 from .configfile import ConfigError
+from .record.log_reader import LogError
 
 EXIT_BAD_INPUT = 2
 
@@ -44,7 +46,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.reality = ["hsr"]
     try:
         outcome = args.handler(args)
-    except ConfigError as err:
+    except (ConfigError, LogError) as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -1,4 +1,5 @@
-"""``executive collect``: trial logs from a reality, as a robot would write them."""
+"""``executive collect`` (trial logs from a reality, as a robot would write them) and
+``executive diagnose`` (where they part ways with the simulation)."""
 
 from __future__ import annotations
 
@@ -25,8 +26,8 @@ def reality_files(names: list[str] | None, where: str = "--reality") -> tuple[st
     for name in names:
         path = reality_path(name)
         if not path.is_file():
-            problems.append(Problem(where, 0, 0, name, "no packaged reality "
-                                    f"({', '.join(packaged_realities())}) or file of that name"))
+            problems.append(Problem("<command line>", 0, 0, where, f"'{name}' is no packaged "
+                                    f"reality ({', '.join(packaged_realities())}) and no file"))
             continue
         paths.append(str(path))
     if problems:
@@ -57,7 +58,8 @@ def _table_collect(result: dict) -> Table:
 
 
 def add_diagnosis_parsers(commands: argparse._SubParsersAction) -> None:
-    """Add collect to the top-level parser."""
+    """Add collect and diagnose to the top-level parser."""
+    add_diagnose_parser(commands)
     collect = commands.add_parser("collect", help="run missions in a reality and write their "
                                   "trial logs, as a robot would, the truth kept apart")
     collect.add_argument("mission")
@@ -70,3 +72,65 @@ def add_diagnosis_parsers(commands: argparse._SubParsersAction) -> None:
     collect.add_argument("--workers", type=int, default=1)
     collect.add_argument("--json", action="store_true")
     collect.set_defaults(handler=cmd_collect, table=_table_collect)
+
+
+def cmd_diagnose(args: argparse.Namespace) -> dict:
+    """Compare real logs with sim logs stage by stage; write and return the report."""
+    import json
+
+    from ..diagnosis.where import compare
+    from ..record.log_reader import LogError, LogProblem, read_logs
+
+    real = read_logs(args.real, skip_bad=args.skip_bad)
+    sim = read_logs(args.sim, skip_bad=args.skip_bad)
+    stages = real.trials[0].stages
+    problems = [LogProblem(t.path, 1, "stages", f"{t.stages} differ from {stages} of "
+                           f"{real.trials[0].path}") for t in real.trials + sim.trials
+                if t.stages != stages]
+    if args.mission:
+        name = load_mission(args.mission).name
+        problems += [LogProblem(t.path, 1, "mission", f"'{t.header.get('mission')}' is not "
+                                f"the mission '{name}' of {args.mission}")
+                     for t in real.trials + sim.trials if t.header.get("mission") != name]
+    if problems:
+        raise LogError(problems)
+    report = compare(real.trials, sim.trials, stages, seed=args.seed)
+    report["real_trials"], report["sim_trials"] = len(real.trials), len(sim.trials)
+    report["skipped"] = [str(p) for p in real.skipped + sim.skipped]
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "report.json").write_text(json.dumps(report, indent=2))
+    return report
+
+
+def _table_diagnose(report: dict) -> Table:
+    gaps = ", ".join(report["gap_stages"]) or "none"
+    table = Table(title=f"real ({report['real_trials']} trials) against sim "
+                  f"({report['sim_trials']}): gap stages {gaps}")
+    for column in ("stage", "real rate", "sim rate", "95% CI real - sim", "most divergent signal"):
+        table.add_column(column)
+    for stage, s in report["stages"].items():
+        signals = sorted(s["signals"].items(), key=lambda kv: kv[1].get("p_adjusted", 1.0))
+        top = (f"{signals[0][0]} (p {signals[0][1]['p_adjusted']:.3f})" if signals else "-")
+        lo, hi = s["ci"]
+        table.add_row(stage, f"{s['real_rate']:.1%}", f"{s['sim_rate']:.1%}",
+                      f"[{lo:+.1%}, {hi:+.1%}]", top)
+    if report["skipped"]:
+        table.caption = f"skipped {len(report['skipped'])} bad records or files"
+    return table
+
+
+def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
+    """Add diagnose to the top-level parser."""
+    diagnose = commands.add_parser("diagnose", help="where real trial logs and the simulation "
+                                   "part ways, stage by stage")
+    diagnose.add_argument("--real", required=True, help="folder of the robot's trial logs")
+    diagnose.add_argument("--sim", required=True, help="folder of the simulation's trial logs")
+    diagnose.add_argument("--mission", help="the mission both were run from (checked)")
+    diagnose.add_argument("--out", help="folder for report.json")
+    diagnose.add_argument("--seed", type=int, default=0, help="seed of the permutation tests")
+    diagnose.add_argument("--skip-bad", action="store_true",
+                          help="skip corrupt records and foreign files, and count them")
+    diagnose.add_argument("--json", action="store_true")
+    diagnose.set_defaults(handler=cmd_diagnose, table=_table_diagnose)

@@ -1,0 +1,198 @@
+"""Where sim and real part ways: each stage's conditional success and each signal's distribution,
+compared with tests whose p-values stay honest on trial logs.
+
+Records of one mission are not independent (one scene, one calibration error, one odometry
+drift), so every test permutes whole trials between the two sides, never single records: the
+permutation null then holds whenever trials are exchangeable, which is what "the simulation is
+right" means. The p-values of all tests are adjusted together (Holm), and ``calibration``
+measures the false-alarm rate on sim against sim.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from ..record.log_reader import TrialRecord
+
+PERMUTATIONS = 999
+ALPHA = 0.05
+MIN_VALUES = 5
+"""A signal seen fewer times than this on either side is not tested."""
+
+
+@dataclass(frozen=True)
+class StageCounts:
+    """One side's attempts and successes at a stage, per trial."""
+
+    attempts: np.ndarray
+    successes: np.ndarray
+
+    @property
+    def rate(self) -> float:
+        """Return the pooled success rate (NaN with no attempt)."""
+        total = self.attempts.sum()
+        return float(self.successes.sum() / total) if total else float("nan")
+
+
+def stage_counts(trials: Sequence[TrialRecord], stage: str) -> StageCounts:
+    """Return each trial's attempts and successes at ``stage`` (skipped records not counted)."""
+    attempts, successes = [], []
+    for trial in trials:
+        done = [r for r in trial.records if r["stage"] == stage
+                and "skipped" not in (r.get("outputs") or {})]
+        attempts.append(len(done))
+        successes.append(sum(r["outcome"] == "success" for r in done))
+    return StageCounts(np.array(attempts), np.array(successes))
+
+
+def signal_values(trials: Sequence[TrialRecord], stage: str) -> dict[str, list[np.ndarray]]:
+    """Return, per signal of ``stage`` (a list signal's components as ``name[i]``), the values
+    each trial recorded: one array per trial."""
+    per_signal: dict[str, list[list[float]]] = {}
+    for index, trial in enumerate(trials):
+        for r in trial.records:
+            if r["stage"] != stage:
+                continue
+            for name, value in _scalars(r.get("signals") or {}):
+                per_signal.setdefault(name, [[] for _ in trials])[index].append(value)
+    return {name: [np.array(v, dtype=float) for v in values]
+            for name, values in per_signal.items()}
+
+
+def _scalars(signals: dict) -> list[tuple[str, float]]:
+    out = []
+    for name, value in signals.items():
+        if isinstance(value, bool):
+            out.append((name, float(value)))
+        elif isinstance(value, int | float):
+            if np.isfinite(value):
+                out.append((name, float(value)))
+        elif isinstance(value, list) and len(value) <= 4:
+            out += [(f"{name}[{i}]", float(v)) for i, v in enumerate(value)
+                    if isinstance(v, int | float) and np.isfinite(v)]
+    return out
+
+
+def newcombe_interval(x1: int, n1: int, x2: int, n2: int, z: float = 1.96) -> tuple[float, float]:
+    """Return Newcombe's hybrid score interval for p1 - p2 (successes x of trials n), built
+    from each side's Wilson interval; (nan, nan) when a side has no trial."""
+    if n1 == 0 or n2 == 0:
+        return float("nan"), float("nan")
+    p1, p2 = x1 / n1, x2 / n2
+    l1, u1 = _wilson(x1, n1, z)
+    l2, u2 = _wilson(x2, n2, z)
+    d = p1 - p2
+    return (d - np.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2),
+            d + np.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2))
+
+
+def _wilson(x: int, n: int, z: float) -> tuple[float, float]:
+    p = x / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def trial_permutation_p(statistic, real: list, sim: list, rng: np.random.Generator,
+                        permutations: int = PERMUTATIONS) -> tuple[float, float]:
+    """Return (statistic, p-value) of ``statistic(real, sim)``, each side a list of per-trial
+    items, against the null made by shuffling whole trials between the sides."""
+    observed = statistic(real, sim)
+    pooled = real + sim
+    n = len(real)
+    exceed = 0
+    for _ in range(permutations):
+        order = rng.permutation(len(pooled))
+        a = [pooled[i] for i in order[:n]]
+        b = [pooled[i] for i in order[n:]]
+        exceed += statistic(a, b) >= observed - 1e-12
+    return float(observed), (exceed + 1) / (permutations + 1)
+
+
+def _energy(real: list[np.ndarray], sim: list[np.ndarray]) -> float:
+    a, b = np.concatenate(real), np.concatenate(sim)
+    if len(a) == 0 or len(b) == 0:
+        return 0.0
+    return float(stats.energy_distance(a, b))
+
+
+def _rate_gap(real: list[tuple[int, int]], sim: list[tuple[int, int]]) -> float:
+    def rate(side):
+        n = sum(a for a, _ in side)
+        return sum(s for _, s in side) / n if n else 0.0
+    return abs(rate(real) - rate(sim))
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Return Holm's step-down adjusted p-values, in the order given."""
+    order = np.argsort(p_values)
+    adjusted = np.empty(len(p_values))
+    running = 0.0
+    for rank, index in enumerate(order):
+        running = max(running, min(1.0, (len(p_values) - rank) * p_values[index]))
+        adjusted[index] = running
+    return adjusted.tolist()
+
+
+def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Sequence[str],
+            seed: int = 0, permutations: int = PERMUTATIONS, alpha: float = ALPHA) -> dict:
+    """Return the stage-by-stage comparison: ``stages`` (name -> sim_rate, real_rate, ci on
+    real_rate - sim_rate, rate_p, signals {name: statistic, p_value, p_adjusted}) and
+    ``gap_stages``, the stages with a significant difference after Holm's adjustment over
+    every test: the first to diverge along the chain first, then by adjusted p-value."""
+    rng = np.random.default_rng(seed)
+    out: dict[str, dict] = {}
+    tests: list[tuple[str, str | None, float]] = []
+    for stage in stages:
+        r, s = stage_counts(real, stage), stage_counts(sim, stage)
+        lo, hi = newcombe_interval(int(r.successes.sum()), int(r.attempts.sum()),
+                                   int(s.successes.sum()), int(s.attempts.sum()))
+        entry = {"sim_rate": s.rate, "real_rate": r.rate, "ci": [lo, hi],
+                 "real_attempts": int(r.attempts.sum()), "sim_attempts": int(s.attempts.sum()),
+                 "signals": {}}
+        if r.attempts.sum() and s.attempts.sum():
+            _, p = trial_permutation_p(_rate_gap, list(zip(r.attempts, r.successes, strict=True)),
+                                       list(zip(s.attempts, s.successes, strict=True)), rng,
+                                       permutations)
+            entry["rate_p"] = p
+            tests.append((stage, None, p))
+        real_signals, sim_signals = signal_values(real, stage), signal_values(sim, stage)
+        for name in sorted(set(real_signals) & set(sim_signals)):
+            a, b = real_signals[name], sim_signals[name]
+            if sum(map(len, a)) < MIN_VALUES or sum(map(len, b)) < MIN_VALUES:
+                continue
+            statistic, p = trial_permutation_p(_energy, a, b, rng, permutations)
+            entry["signals"][name] = {"statistic": statistic, "p_value": p}
+            tests.append((stage, name, p))
+        out[stage] = entry
+    adjusted = holm([p for *_, p in tests])
+    best: dict[str, float] = {}
+    for (stage, name, _), q in zip(tests, adjusted, strict=True):
+        if name is None:
+            out[stage]["rate_p_adjusted"] = q
+        else:
+            out[stage]["signals"][name]["p_adjusted"] = q
+        best[stage] = min(best.get(stage, 1.0), q)
+    gaps = [s for s in stages if best.get(s, 1.0) < alpha]
+    ordered = gaps[:1] + sorted(gaps[1:], key=lambda s: best[s])
+    return {"stages": out, "gap_stages": ordered, "tests": len(tests), "alpha": alpha}
+
+
+def calibration(sim: Sequence[TrialRecord], stages: Sequence[str], splits: int = 20,
+                seed: int = 0, permutations: int = 199) -> float:
+    """Return how often ``compare`` names a gap between two random halves of ``sim``: the
+    false-alarm rate the method has on data where there is none (should stay near ALPHA or
+    below, Holm being conservative)."""
+    rng = np.random.default_rng(seed)
+    alarms = 0
+    for split in range(splits):
+        order = rng.permutation(len(sim))
+        half = len(sim) // 2
+        a = [sim[i] for i in order[:half]]
+        b = [sim[i] for i in order[half:]]
+        alarms += bool(compare(a, b, stages, seed=split, permutations=permutations)["gap_stages"])
+    return alarms / splits
