@@ -82,6 +82,16 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
     from ..record.log_reader import LogError, LogProblem, read_logs
 
     real = read_logs(args.real, skip_bad=args.skip_bad)
+    if args.sim is None:
+        if not args.mission:
+            raise ConfigError([Problem("<command line>", 0, 0, "--mission", "without --sim, "
+                                       "the mission is needed to simulate it")])
+        from ..diagnosis.sim_logs import sim_logs
+
+        mission = load_mission(args.mission)
+        realities = reality_files(args.sim_reality, "--sim-reality") or mission.world.reality
+        trials = args.sim_trials or max(10, len(real.trials))
+        args.sim = str(sim_logs(args.mission, realities, trials, workers=args.workers))
     sim = read_logs(args.sim, skip_bad=args.skip_bad)
     stages = real.trials[0].stages
     problems = [LogProblem(t.path, 1, "stages", f"{t.stages} differ from {stages} of "
@@ -126,8 +136,15 @@ def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
     diagnose = commands.add_parser("diagnose", help="where real trial logs and the simulation "
                                    "part ways, stage by stage")
     diagnose.add_argument("--real", required=True, help="folder of the robot's trial logs")
-    diagnose.add_argument("--sim", required=True, help="folder of the simulation's trial logs")
-    diagnose.add_argument("--mission", help="the mission both were run from (checked)")
+    diagnose.add_argument("--mission", help="the mission the logs come from: checked against "
+                          "them, and simulated when --sim is not given")
+    diagnose.add_argument("--sim", help="folder of the simulation's trial logs (default: "
+                          "simulate the mission, kept on disk by code version)")
+    diagnose.add_argument("--sim-reality", action="append", metavar="FILE|NAME",
+                          help="the sim's reality (repeatable; default: the mission's own)")
+    diagnose.add_argument("--sim-trials", type=int, help="missions to simulate (default: as "
+                          "many as the real ones, at least 10)")
+    diagnose.add_argument("--workers", type=int, default=1)
     diagnose.add_argument("--out", help="folder for report.json")
     diagnose.add_argument("--seed", type=int, default=0, help="seed of the permutation tests")
     diagnose.add_argument("--skip-bad", action="store_true",

@@ -1,0 +1,66 @@
+"""The sim side of a diagnosis: simulated on seeds of its own, kept on disk by code version and
+reused, and never laid out from anything in the real logs."""
+
+import json
+
+import pytest
+
+from executive.cli import main
+from executive.diagnosis import sim_logs as sim_module
+from executive.diagnosis.collect import TRUTH_DIR
+from executive.diagnosis.sim_logs import CACHE_ENV, SIM_SEED_BASE
+
+ONE_BOX = "world: {ids: [battery_box_1], seed: 3}\n"
+
+
+@pytest.fixture(scope="module")
+def one_box(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("one_box")
+    mission = folder / "one_box.yaml"
+    mission.write_text(ONE_BOX)
+    real = folder / "real"
+    assert main(["collect", str(mission), "--reality", "workshop", "--trials", "1",
+                 "--seed", "5", "--out", str(real), "--json"]) == 0
+    return mission, real
+
+
+def test_diagnose_simulates_the_mission_once_on_its_own_seeds(one_box, tmp_path, monkeypatch):
+    mission, real = one_box
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    calls = []
+    collect = sim_module.collect
+    monkeypatch.setattr(sim_module, "collect", lambda *a, **k: calls.append(a) or collect(*a, **k))
+    args = ["diagnose", "--real", str(real), "--mission", str(mission), "--sim-trials", "2",
+            "--json", "--out"]
+    assert main([*args, str(tmp_path / "first")]) == 0
+    assert main([*args, str(tmp_path / "second")]) == 0
+    assert len(calls) == 1  # the second diagnosis reused the first one's simulation
+    (folder,) = (tmp_path / "cache" / "sim").iterdir()
+    seeds = sorted(json.loads(p.read_text())["seed"] for p in (folder / TRUTH_DIR).iterdir())
+    assert seeds == [SIM_SEED_BASE, SIM_SEED_BASE + 1]
+    first = json.loads((tmp_path / "first" / "report.json").read_text())
+    assert set(first["stages"]) == {"perceive", "choose", "plan", "align", "grasp", "verify",
+                                    "transport", "drop", "return"}
+
+
+def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, tmp_path, monkeypatch):
+    import shutil
+    mission, real = one_box
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    altered = tmp_path / "altered"
+    shutil.copytree(real, altered)
+    shutil.rmtree(altered / TRUTH_DIR)
+    log = next(altered.glob("*.jsonl"))
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    lines[0]["seed"] = SIM_SEED_BASE  # were the sim to use it, it would copy the real scene
+    for r in lines[1:]:
+        r["truth"] = {"object": "battery_box_1", "class": "box"}
+    log.write_text("\n".join(json.dumps(r) for r in lines) + "\n")
+    reports = []
+    for folder in (real, altered):
+        out = tmp_path / folder.name / "report"
+        assert main(["diagnose", "--real", str(folder), "--mission", str(mission),
+                     "--sim-trials", "1", "--json", "--out", str(out)]) == 0
+        reports.append((out / "report.json").read_bytes())
+    assert reports[0] == reports[1]
+    assert len(list((tmp_path / "cache" / "sim").iterdir())) == 1
