@@ -53,7 +53,9 @@ def test_world_commands_print_the_documented_json(capsys):
     objects = json.loads(capsys.readouterr().out)["objects"]
     assert len(objects) == 65
     assert set(objects[0]) >= {"id", "class", "level", "mass_kg", "size_m"}
-    assert main(["world", "speed", "--json"]) == 0
+    # Nominal: the open-loop pick (the grasp from the truth) lands the box in its bin; in the
+    # hsr reality it does so on about 3 seeds of 4 (17 of 24, seeds 0-23).
+    assert main(["world", "speed", "--nominal", "--json"]) == 0
     speed = json.loads(capsys.readouterr().out)
     assert speed["placed_in_bin"] is True
     assert speed["realtime_factor"] > 0 and speed["render_ms"] > 0

@@ -37,7 +37,7 @@ def test_the_seeded_bench_lifts_both_objects_and_summarises_its_own_trials(capsy
     assert [(t["object"], t["result"]) for t in trials] == [("l1_cube", "success"),
                                                             ("l3_thin_rod", "success")]
     below_top_mm = [-1e3 * t["grasp_above_top_m"] for t in trials]
-    assert below_top_mm == pytest.approx([25.06, -3.00], abs=0.05)
+    assert below_top_mm == pytest.approx([25.11, -3.00], abs=0.05)
     assert (row["L1"], row["L3"], row["overall"]) == (1.0, 1.0, 1.0)
     assert "L2" not in row  # no level-2 object was tried
     assert row["failures"] == {}

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...robot.hsr import JOINT_LIMITS
 from .base import BaseStep, Effect, JointCommand
 
 ARM_REVOLUTE = ("arm_flex", "arm_roll", "wrist_flex", "wrist_roll")
@@ -51,8 +52,10 @@ class BaseMotionError(Effect):
 class ArmHeightError(Effect):
     """The arm lift settles off its target: a bias per episode plus noise per command.
 
-    Source: Dex-Net MM Sect. V-B names height (z) error the main failure mode (7 of 15 failed
-    grasps); a few millimetres of lift error is what that takes.
+    At either end of its travel the lift stands on its stop (it is homed against it), so the
+    error does not take it past its limits; a sag under load can (``ArmSag``). Source: Dex-Net
+    MM Sect. V-B names height (z) error the main failure mode (7 of 15 failed grasps); a few
+    millimetres of lift error is what that takes.
     """
 
     name = "arm_height_error"
@@ -68,12 +71,15 @@ class ArmHeightError(Effect):
         if "arm_lift" not in targets:
             return targets
         out = dict(targets)
-        out["arm_lift"] += self._bias_m + 1e-3 * self.params["sigma_mm"] * rng.standard_normal()
+        error = self._bias_m + 1e-3 * self.params["sigma_mm"] * rng.standard_normal()
+        # The lift is homed against its stops: at either end it stands on the stop, error-free.
+        out["arm_lift"] = float(np.clip(out["arm_lift"] + error, *JOINT_LIMITS["arm_lift"]))
         return out
 
 
 class JointError(Effect):
-    """Arm and wrist joints settle a little off target (gear backlash, encoder resolution).
+    """Arm and wrist joints settle a little off target (gear backlash, encoder resolution); a
+    joint driven against its stop rests on it.
 
     Source: harmonic-drive arms of this class repeat to ~0.1-0.3 deg.
     """
@@ -86,8 +92,9 @@ class JointError(Effect):
     def on_joint_targets(self, targets: dict[str, float],
                          rng: np.random.Generator) -> dict[str, float]:
         sigma = np.deg2rad(self.params["sigma_deg"])
-        return {j: q + sigma * rng.standard_normal() if j in ARM_REVOLUTE else q
-                for j, q in targets.items()}
+        # A joint driven against its stop rests there: settling error cannot take it past.
+        return {j: float(np.clip(q + sigma * rng.standard_normal(), *JOINT_LIMITS[j]))
+                if j in ARM_REVOLUTE else q for j, q in targets.items()}
 
 
 class Latency(Effect):
