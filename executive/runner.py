@@ -28,7 +28,7 @@ from .recovery import RecoveryMachine
 from .robot.site import bin_centres
 from .skills.classify import CLASSIFIER_PATH, AppearanceClassifier
 from .world.catalogue.objects import BENCHMARK, by_id
-from .world.catalogue.scene import choose_machine_shop, scatter
+from .world.catalogue.scene import choose_machine_shop, lay_out, scatter
 from .world.reality import load_reality
 from .world.simulated_robot import SimulatedRobot
 from .world.world import World
@@ -50,6 +50,9 @@ class RunOptions:
     """Whether the trial log carries the seed and each record's ``truth`` (for scoring). A log
     collected as "real" data carries neither: ``on_truth`` receives them instead."""
     on_truth: Callable[[dict], None] | None = None
+    layout: tuple[tuple[str, float, float, float], ...] | None = None
+    """Lay the scene out as given, (catalogue id, x, y, yaw of the longer side) per object,
+    instead of drawing it from the mission: to rebuild a scene a robot observed."""
     on_scene: Callable[[object, Sequence[int]], None] | None = None
     """Called once the scene is laid out, with the world's truth view and the objects' bodies
     (for experiments that score against where things really were)."""
@@ -92,7 +95,10 @@ def run_mission(mission: Mission, options: RunOptions | None = None) -> MissionR
     py_trees.blackboard.Blackboard.clear()
     world = World(seed=seed, reality=load_reality(mission.world.reality))
     rng = np.random.default_rng(seed)
-    bodies = build_scene(world, mission, rng)
+    if options.layout is not None:
+        bodies = lay_out(world, [(by_id(i), x, y, yaw) for i, x, y, yaw in options.layout])
+    else:
+        bodies = build_scene(world, mission, rng)
     if options.on_scene is not None:
         options.on_scene(world.truth, bodies)
     root = build_root()

@@ -64,3 +64,22 @@ def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, tmp_path, monke
         reports.append((out / "report.json").read_bytes())
     assert reports[0] == reports[1]
     assert len(list((tmp_path / "cache" / "sim").iterdir())) == 1
+
+
+def test_an_observed_scene_is_rebuilt_where_the_robot_saw_it(one_box, tmp_path, monkeypatch):
+    from executive.diagnosis.scenes import observed_layout
+    from executive.record.log_reader import read_logs
+    mission, real = one_box
+    (trial,) = read_logs(real).trials
+    ((object_id, x, y, _),) = observed_layout(trial)
+    true = json.loads(next((real / TRUTH_DIR).iterdir()).read_text())["scene"][0]
+    from executive.world.catalogue.objects import by_id
+    assert by_id(object_id).cls == true["class"] == "box"
+    assert abs(x - true["position"][0]) < 0.03 and abs(y - true["position"][1]) < 0.03
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    assert main(["diagnose", "--real", str(real), "--mission", str(mission), "--scenes",
+                 "observed", "--json"]) == 0
+    (folder,) = (tmp_path / "cache" / "sim").iterdir()
+    sim_scene = json.loads(next((folder / TRUTH_DIR).iterdir()).read_text())["scene"]
+    assert [o["object"] for o in sim_scene] == [object_id]
+    assert abs(sim_scene[0]["position"][0] - x) < 0.02

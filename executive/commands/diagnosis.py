@@ -90,8 +90,15 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
 
         mission = load_mission(args.mission)
         realities = reality_files(args.sim_reality, "--sim-reality") or mission.world.reality
-        trials = args.sim_trials or max(10, len(real.trials))
-        args.sim = str(sim_logs(args.mission, realities, trials, workers=args.workers))
+        if args.scenes == "observed":
+            from ..diagnosis.scenes import observed_layout
+
+            layouts = [observed_layout(t) for t in real.trials]
+            args.sim = str(sim_logs(args.mission, realities, len(layouts),
+                                    workers=args.workers, layouts=layouts))
+        else:
+            trials = args.sim_trials or max(10, len(real.trials))
+            args.sim = str(sim_logs(args.mission, realities, trials, workers=args.workers))
     sim = read_logs(args.sim, skip_bad=args.skip_bad)
     stages = real.trials[0].stages
     problems = [LogProblem(t.path, 1, "stages", f"{t.stages} differ from {stages} of "
@@ -144,6 +151,9 @@ def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
                           help="the sim's reality (repeatable; default: the mission's own)")
     diagnose.add_argument("--sim-trials", type=int, help="missions to simulate (default: as "
                           "many as the real ones, at least 10)")
+    diagnose.add_argument("--scenes", choices=("drawn", "observed"), default="drawn",
+                          help="the sim's scenes: drawn from the mission (unpaired), or rebuilt "
+                          "from each real trial's first survey (paired, one sim trial each)")
     diagnose.add_argument("--workers", type=int, default=1)
     diagnose.add_argument("--out", help="folder for report.json")
     diagnose.add_argument("--seed", type=int, default=0, help="seed of the permutation tests")

@@ -10,10 +10,13 @@ file per trial, for scoring a diagnosis afterwards; the diagnosis itself never o
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..pool import map_tasks
+
+Layout = tuple[tuple[str, float, float, float], ...]
 
 TRUTH_DIR = "truth"
 
@@ -27,6 +30,8 @@ class CollectTask:
     seed: int
     index: int
     out: str
+    layout: tuple[tuple[str, float, float, float], ...] | None = None
+    """Lay the scene out so (catalogue id, x, y, yaw) instead of drawing it."""
 
 
 def trial_name(index: int) -> str:
@@ -56,7 +61,7 @@ def collect_one(task: CollectTask) -> dict:
 
     run = run_mission(mission, RunOptions(seed=task.seed, log_path=str(out / f"{name}.jsonl"),
                                           log_truth=False, on_truth=records.append,
-                                          on_scene=on_scene))
+                                          on_scene=on_scene, layout=task.layout))
     reality = load_reality(mission.world.reality)
     truth = {"trial": name, "seed": task.seed, "mission": task.mission_path,
              "reality_files": list(mission.world.reality),
@@ -70,11 +75,13 @@ def collect_one(task: CollectTask) -> dict:
 
 
 def collect(mission_path: str, realities: tuple[str, ...], trials: int, seed: int, out: Path,
-            workers: int = 1) -> dict:
+            workers: int = 1, layouts: Sequence[Layout] | None = None) -> dict:
     """Run ``trials`` missions on seeds ``seed`` .. ``seed + trials - 1`` in ``realities`` (the
-    whole reality: they replace the mission's own list; empty keeps it); return a summary."""
+    whole reality: they replace the mission's own list; empty keeps it); return a summary.
+    With ``layouts`` (one per trial), trial i's scene is laid out as ``layouts[i]``."""
     (out / TRUTH_DIR).mkdir(parents=True, exist_ok=True)
-    tasks = [CollectTask(mission_path, tuple(realities), seed + i, i + 1, str(out))
+    tasks = [CollectTask(mission_path, tuple(realities), seed + i, i + 1, str(out),
+                         layouts[i] if layouts is not None else None)
              for i in range(trials)]
     runs = map_tasks(collect_one, tasks, workers=workers, progress="trials")
     return {"out": str(out), "trials": runs,

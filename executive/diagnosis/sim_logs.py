@@ -11,11 +11,12 @@ a changed simulator never reuses stale logs.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from .collect import collect
+from .collect import Layout, collect
 
 SIM_SEED_BASE = 1_000_000
 """The sim's first seed: far from the seeds ``collect`` and missions use by default."""
@@ -40,22 +41,27 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
-def sim_key(mission_path: str, realities: Sequence[str], trials: int, seed: int) -> str:
+def sim_key(mission_path: str, realities: Sequence[str], trials: int, seed: int,
+            layouts: Sequence[Layout] | None = None) -> str:
     """Return the cache key of a set of simulation logs."""
     digest = hashlib.sha256(code_version().encode())
     for path in (mission_path, *realities):
         digest.update(Path(path).read_bytes())
-    digest.update(f"{trials}:{seed}".encode())
+    digest.update(f"{trials}:{seed}:{json.dumps(layouts)}".encode())
     return digest.hexdigest()[:20]
 
 
 def sim_logs(mission_path: str, realities: Sequence[str], trials: int,
-             seed: int = SIM_SEED_BASE, workers: int = 1) -> Path:
+             seed: int = SIM_SEED_BASE, workers: int = 1,
+             layouts: Sequence[Layout] | None = None) -> Path:
     """Return the folder of ``trials`` simulation logs of the mission in ``realities`` (empty:
-    the mission's own), collecting them unless a folder with the same key exists."""
-    folder = cache_root() / "sim" / sim_key(mission_path, realities, trials, seed)
+    the mission's own), collecting them unless a folder with the same key exists. With
+    ``layouts`` (one per trial, from ``scenes.observed_layout``) the scenes are rebuilt from
+    what the robot saw instead of drawn."""
+    folder = cache_root() / "sim" / sim_key(mission_path, realities, trials, seed, layouts)
     done = folder / "complete"
     if not done.exists():
-        collect(mission_path, tuple(realities), trials, seed, folder, workers=workers)
+        collect(mission_path, tuple(realities), trials, seed, folder, workers=workers,
+                layouts=layouts)
         done.write_text("")
     return folder

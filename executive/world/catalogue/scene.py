@@ -55,3 +55,33 @@ def scatter(world: World, specs: Sequence[ObjectSpec], rng: np.random.Generator,
         bodies.append(world.add_object(spec, x, y, float(rng.uniform(-np.pi, np.pi))))
     world.settle(settle_s)
     return bodies
+
+
+def closest_object(label: str | None, length_m: float, width_m: float,
+                   height_m: float) -> ObjectSpec:
+    """Return the catalogue object most like one seen: of class ``label`` (a benchmark object
+    for None), with the footprint (length >= width) and height nearest what was seen."""
+    from .objects import BENCHMARK
+
+    pool = [o for o in MACHINE_SHOP if o.cls == label] if label else list(BENCHMARK)
+    if not pool:
+        raise ValueError(f"no catalogue object of class {label!r}")
+
+    def distance(spec: ObjectSpec) -> float:
+        sx, sy, sz = spec.size_m()
+        return float(np.hypot(max(sx, sy) - length_m, min(sx, sy) - width_m)
+                     + abs(sz - height_m))
+
+    return min(pool, key=distance)
+
+
+def lay_out(world: World, placements: Sequence[tuple[ObjectSpec, float, float, float]],
+            settle_s: float = 1.0) -> list[int]:
+    """Place each (spec, x, y, yaw) on the floor, ``yaw`` the direction of the object's longer
+    horizontal extent; return the body ids in order."""
+    bodies = []
+    for spec, x, y, yaw in placements:
+        sx, sy, _ = spec.size_m()
+        bodies.append(world.add_object(spec, x, y, yaw if sx >= sy else yaw + np.pi / 2))
+    world.settle(settle_s)
+    return bodies
