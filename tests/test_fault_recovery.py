@@ -68,13 +68,13 @@ def test_a_drop_in_transport_is_detected_and_the_object_picked_up_again_until_pl
     report = _run(one_object, "transport.drop@1")
     # Each drop is detected and the robot looks again. @1 fires on the first carry of every
     # object, and a box that fell more than SAME_OBJECT_M from where it was seen counts as a
-    # new object: on seed 3 two injected drops, the second near enough to be the same object,
-    # whose second carry (the third grasp) gets it to its bin.
-    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"transport.drop": 2})
+    # new object: on seed 3 three injected drops, the third near enough to be the same object,
+    # whose second carry (the fourth grasp) gets it to its bin.
+    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"transport.drop": 3})
     assert report["recoveries"] == ENDING_RECOVERIES + Counter(
-        {"transport.drop -> re_perceive": 2})
+        {"transport.drop -> re_perceive": 3})
     (obj,) = report["objects"]
-    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", 3)
+    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", 4)
     assert report["status"] == "success"
 
 
