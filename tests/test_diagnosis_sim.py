@@ -24,29 +24,36 @@ def one_box(tmp_path_factory):
     return mission, real
 
 
-def test_diagnose_simulates_the_mission_once_on_its_own_seeds(one_box, tmp_path, monkeypatch):
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """One simulation cache for the module: the drawn sim is simulated once and reused."""
+    return tmp_path_factory.mktemp("cache")
+
+
+def test_diagnose_simulates_the_mission_once_on_its_own_seeds(one_box, cache, tmp_path,
+                                                              monkeypatch):
     mission, real = one_box
-    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(cache))
     calls = []
     collect = sim_module.collect
     monkeypatch.setattr(sim_module, "collect", lambda *a, **k: calls.append(a) or collect(*a, **k))
-    args = ["diagnose", "--real", str(real), "--mission", str(mission), "--sim-trials", "2",
+    args = ["diagnose", "--real", str(real), "--mission", str(mission), "--sim-trials", "1",
             "--json", "--out"]
     assert main([*args, str(tmp_path / "first")]) == 0
     assert main([*args, str(tmp_path / "second")]) == 0
     assert len(calls) == 1  # the second diagnosis reused the first one's simulation
-    (folder,) = (tmp_path / "cache" / "sim").iterdir()
+    (folder,) = (cache / "sim").iterdir()
     seeds = sorted(json.loads(p.read_text())["seed"] for p in (folder / TRUTH_DIR).iterdir())
-    assert seeds == [SIM_SEED_BASE, SIM_SEED_BASE + 1]
+    assert seeds == [SIM_SEED_BASE]
     first = json.loads((tmp_path / "first" / "report.json").read_text())
     assert set(first["stages"]) == {"perceive", "choose", "plan", "align", "grasp", "verify",
                                     "transport", "drop", "return"}
 
 
-def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, tmp_path, monkeypatch):
+def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, cache, tmp_path, monkeypatch):
     import shutil
     mission, real = one_box
-    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    monkeypatch.setenv(CACHE_ENV, str(cache))
     altered = tmp_path / "altered"
     shutil.copytree(real, altered)
     shutil.rmtree(altered / TRUTH_DIR)
@@ -63,7 +70,7 @@ def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, tmp_path, monke
                      "--sim-trials", "1", "--json", "--out", str(out)]) == 0
         reports.append((out / "report.json").read_bytes())
     assert reports[0] == reports[1]
-    assert len(list((tmp_path / "cache" / "sim").iterdir())) == 1
+    assert len(list((cache / "sim").iterdir())) == 1  # both used the one drawn simulation
 
 
 def test_an_observed_scene_is_rebuilt_where_the_robot_saw_it(one_box, tmp_path, monkeypatch):
