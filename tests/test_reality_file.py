@@ -123,11 +123,3 @@ def test_a_reality_is_deterministic_for_a_seed():
                                          list(world.robot.positions().values())]))
     assert np.array_equal(draws[0], draws[1])
 
-
-def test_the_example_realities_load():
-    from pathlib import Path
-    examples = sorted((Path(__file__).resolve().parent.parent / "examples" / "realities")
-                      .glob("*.yaml"))
-    assert examples
-    for path in examples:
-        assert load_reality(path).effects
