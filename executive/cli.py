@@ -40,8 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
-    args = build_parser().parse_args(argv)
+    """Run the command line; return the exit status: 2 for bad input (a bad flag, which
+    argparse reports naming it, or a bad mission, reality or log file), 0 after ``--help``."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as done:  # argparse has printed the usage error or the help
+        return done.code if isinstance(done.code, int) else EXIT_BAD_INPUT
     if getattr(args, "reality", None) is None and args.command == "world":
         args.reality = ["hsr"]
     try:

@@ -16,9 +16,13 @@ from .configfile import (
     ConfigError,
     Node,
     Problem,
+    describe,
     expect_mapping,
     expect_number,
+    is_file,
     load,
+    shown,
+    suggest,
     unknown_keys,
 )
 from .faults import STAGES, FaultSpec, check_fault
@@ -85,14 +89,17 @@ class _Reader:
         self.problems: list[Problem] = []
 
     def mapping(self, node: Node | None, allowed: Iterable[str]) -> dict[str, Node]:
+        """Return the fields of mapping ``node`` whose keys are ``allowed`` (empty for None),
+        recording a problem for each other key, or for a node that is no mapping."""
         if node is None:
             return {}
         found = expect_mapping(node)
         if found:
             self.problems += found
             return {}
+        allowed = tuple(allowed)
         self.problems += unknown_keys(node, allowed)
-        return node.value  # type: ignore[return-value]
+        return {k: v for k, v in node.value.items() if k in allowed}  # type: ignore[union-attr]
 
     def number(self, node: Node | None, default: float, lo: float | None = None,
                hi: float | None = None, integer: bool = False) -> float:
@@ -100,7 +107,7 @@ class _Reader:
             return default
         found = expect_number(node, lo, hi)
         if not found and integer and not isinstance(node.value, int):
-            found = [node.problem(f"expected a whole number, got {node.value!r}")]
+            found = [node.problem(f"expected a whole number, got {describe(node.value)}")]
         self.problems += found
         return default if found else node.value  # type: ignore[return-value]
 
@@ -108,21 +115,23 @@ class _Reader:
         if node is None:
             return default
         choices = tuple(choices)
+        if not isinstance(node.value, str):
+            self.problems.append(node.problem(f"expected one of {list(choices)} for the "
+                                              f"{what}, got {describe(node.value)}"))
+            return default
         if node.value not in choices:
-            import difflib
-
-            close = difflib.get_close_matches(str(node.value), choices, n=1)
-            hint = f"did you mean '{close[0]}'? " if close else ""
-            self.problems.append(node.problem(f"unknown {what} '{node.value}'; {hint}"
+            close = suggest(node.value, choices)
+            hint = f"did you mean '{close}'? " if close else ""
+            self.problems.append(node.problem(f"unknown {what} {shown(node.value)}; {hint}"
                                               f"expected one of {list(choices)}"))
             return default
-        return str(node.value)
+        return node.value
 
     def text(self, node: Node | None, default: str | None) -> str | None:
         if node is None:
             return default
         if not isinstance(node.value, str):
-            self.problems.append(node.problem(f"expected text, got {node.value!r}"))
+            self.problems.append(node.problem(f"expected text, got {describe(node.value)}"))
             return default
         return node.value
 
@@ -150,6 +159,8 @@ def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
 def _object_id(r: _Reader, node: Node) -> str | None:
     from .world.catalogue.objects import by_id
 
+    if r.text(node, None) is None:
+        return None
     try:
         return by_id(str(node.value)).id
     except KeyError as err:
@@ -162,10 +173,10 @@ def _reality(r: _Reader, node: Node, base: Path) -> str | None:
     if name is None:
         return None
     path = reality_path(name)
-    if not path.is_absolute() and not path.is_file():
+    if not path.is_absolute() and not is_file(path):
         path = base / name
-    if not path.is_file():
-        r.problems.append(node.problem(f"no packaged reality or file '{name}'"))
+    if not is_file(path):
+        r.problems.append(node.problem(f"no packaged reality or file {shown(name)}"))
         return None
     return str(path)
 
@@ -198,7 +209,9 @@ def _fault(r: _Reader, node: Node) -> FaultSpec | None:
     if "fault" not in f:
         r.problems.append(node.problem("missing required key 'fault'"))
         return None
-    name = str(f["fault"].value)
+    name = r.text(f["fault"], None)
+    if name is None:
+        return None
     attempt = f.get("attempt")
     probability = f.get("probability")
     a = int(r.number(attempt, 0, integer=True)) if attempt is not None else None
@@ -219,6 +232,7 @@ def load_mission(path: str | Path) -> Mission:
     robot = r.mapping(f.get("robot"), ("controller",))
     perception = r.mapping(f.get("perception"), ("classifier",))
     grasp = r.mapping(f.get("grasp"), ("policy",))
+    r.text(f.get("description"), None)  # read by people alone, but it must be text
     timeouts = dict(DEFAULT_TIMEOUTS_S)
     for stage, node in r.mapping(f.get("timeouts_s"), STAGES).items():
         timeouts[stage] = float(r.number(node, DEFAULT_TIMEOUTS_S[stage], 1.0, 3600.0))
@@ -242,11 +256,14 @@ def load_mission(path: str | Path) -> Mission:
 
 
 def validate(paths: Iterable[str | Path]) -> list[Problem]:
-    """Return every problem in every mission file (empty when all are valid)."""
+    """Return every problem in every mission file and in the reality files each valid one
+    names, each problem once (empty when all are valid)."""
+    from .world.reality import load_reality
+
     problems: list[Problem] = []
     for path in paths:
         try:
-            load_mission(path)
+            load_reality(load_mission(path).world.reality)
         except ConfigError as err:
-            problems += err.problems
+            problems += [p for p in err.problems if p not in problems]
     return problems

@@ -9,22 +9,36 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
+from ..configfile import ConfigError, Problem, index_list, positive_int, seed, seed_list
 from ..faults import parse_fault
+from ..mission import load_mission
+from ..world.reality import load_reality, reality_path
 
 
-def _seeds(text: str) -> list[int]:
-    if "-" in text:
-        lo, hi = text.split("-")
-        return list(range(int(lo), int(hi) + 1))
-    return [int(s) for s in text.split(",")]
+def _inject(specs: list[str] | None) -> tuple:
+    """Return the faults ``--inject`` names. Raises ConfigError with every bad one."""
+    faults, problems = [], []
+    for text in specs or []:
+        try:
+            faults.append(parse_fault(text))
+        except ValueError as err:
+            problems.append(Problem("<command line>", 0, 0, "--inject", str(err)))
+    if problems:
+        raise ConfigError(problems)
+    return tuple(faults)
 
 
 def cmd_bench_declutter(args: argparse.Namespace) -> int:
-    """Run a mission over several seeds; print placed objects per seed and the medians."""
+    """Run a mission over several seeds; print placed objects per seed and the medians.
+
+    The mission and its reality files are checked here, before any worker starts: a bad file
+    raises ConfigError (exit 2) with every problem.
+    """
     from ..experiments.declutter import declutter_bench
 
-    inject = tuple(parse_fault(s) for s in args.inject or [])
-    result = declutter_bench(args.mission, _seeds(args.seeds), args.workers, inject)
+    inject = _inject(args.inject)
+    load_reality(load_mission(args.mission).world.reality)
+    result = declutter_bench(args.mission, args.seeds, args.workers, inject)
     if args.json:
         print(json.dumps(result, indent=2))
         return 0
@@ -45,14 +59,22 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     from ..experiments.grasp_bench import grasp_bench
     from ..skills.classify import ModelFileError
     from ..skills.grasping.policies import POLICIES
+    from ..world.catalogue.objects import BENCHMARK
 
     names = [p.strip() for p in args.policies.split(",") if p.strip()]
     unknown = [p for p in names if p not in POLICIES]
-    if unknown:
-        print(f"error: --policies: unknown {', '.join(unknown)}; expected some of "
-              f"{', '.join(POLICIES)}", file=sys.stderr)
+    if unknown or not names:
+        what = f"unknown {', '.join(unknown)}" if unknown else "none given"
+        print(f"error: --policies: {what}; expected some of {', '.join(POLICIES)}",
+              file=sys.stderr)
         return 2
-    objects = [int(o) for o in args.objects.split(",")] if args.objects else None
+    objects = args.objects
+    beyond = [o for o in objects or [] if o >= len(BENCHMARK)]
+    if beyond:
+        print(f"error: --objects: no benchmark object {', '.join(map(str, beyond))}; the "
+              f"indices run from 0 to {len(BENCHMARK) - 1}", file=sys.stderr)
+        return 2
+    load_reality(reality_path(args.reality))  # every problem now, before any worker starts
     try:
         result = grasp_bench([POLICIES[p] for p in names], args.attempts, args.seed,
                              args.workers, args.reality, objects)
@@ -88,18 +110,19 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     kinds = bench.add_subparsers(dest="bench", required=True)
     declutter = kinds.add_parser("declutter", help="a mission over several seeds")
     declutter.add_argument("mission")
-    declutter.add_argument("--seeds", default="1-5", help="e.g. 1-5 or 1,3,7")
-    declutter.add_argument("--workers", type=int, default=2)
+    declutter.add_argument("--seeds", type=seed_list, default="1-5", help="e.g. 1-5 or 1,3,7")
+    declutter.add_argument("--workers", type=positive_int, default=2)
     declutter.add_argument("--inject", action="append", metavar="SPEC")
     declutter.add_argument("--json", action="store_true")
     declutter.set_defaults(handler=cmd_bench_declutter)
     grasp = kinds.add_parser("grasp", help="the paper's grasp experiment (Fig. 6)")
     grasp.add_argument("--policies", default="dexnet_mm,dexnet4,pca")
-    grasp.add_argument("--attempts", type=int, default=5)
-    grasp.add_argument("--seed", type=int, default=0)
-    grasp.add_argument("--workers", type=int, default=2)
+    grasp.add_argument("--attempts", type=positive_int, default=5)
+    grasp.add_argument("--seed", type=seed, default=0)
+    grasp.add_argument("--workers", type=positive_int, default=2)
     grasp.add_argument("--reality", default="hsr")
-    grasp.add_argument("--objects", default=None, help="benchmark indices, e.g. 0,12,20")
+    grasp.add_argument("--objects", type=index_list, default=None,
+                       help="benchmark indices, e.g. 0,12,20")
     grasp.add_argument("--json", action="store_true")
     grasp.add_argument("--trials", action="store_true", help="with --json: every trial too")
     grasp.set_defaults(handler=cmd_bench_grasp)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from ..configfile import ConfigError, Problem
+from ..configfile import ConfigError, Problem, is_file, positive_int, seed
 from ..mission import load_mission
 from ..world.reality import load_reality, packaged_realities, reality_path
 
@@ -25,7 +25,7 @@ def reality_files(names: list[str] | None, where: str = "--reality") -> tuple[st
     paths, problems = [], []
     for name in names:
         path = reality_path(name)
-        if not path.is_file():
+        if not is_file(path):
             problems.append(Problem("<command line>", 0, 0, where, f"'{name}' is no packaged "
                                     f"reality ({', '.join(packaged_realities())}) and no file"))
             continue
@@ -66,10 +66,10 @@ def add_diagnosis_parsers(commands: argparse._SubParsersAction) -> None:
     collect.add_argument("--reality", action="append", metavar="FILE|NAME",
                          help="reality file or packaged name (repeatable): the whole reality, "
                          "replacing the mission's own list")
-    collect.add_argument("--trials", type=int, required=True, help="missions to run")
-    collect.add_argument("--seed", type=int, default=1, help="the first trial's seed")
+    collect.add_argument("--trials", type=positive_int, required=True, help="missions to run")
+    collect.add_argument("--seed", type=seed, default=1, help="the first trial's seed")
     collect.add_argument("--out", required=True, help="folder for the logs (truth in truth/)")
-    collect.add_argument("--workers", type=int, default=1)
+    collect.add_argument("--workers", type=positive_int, default=1)
     collect.add_argument("--json", action="store_true")
     collect.set_defaults(handler=cmd_collect, table=_table_collect)
 
@@ -149,14 +149,14 @@ def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
                           "simulate the mission, kept on disk by code version)")
     diagnose.add_argument("--sim-reality", action="append", metavar="FILE|NAME",
                           help="the sim's reality (repeatable; default: the mission's own)")
-    diagnose.add_argument("--sim-trials", type=int, help="missions to simulate (default: as "
-                          "many as the real ones, at least 10)")
+    diagnose.add_argument("--sim-trials", type=positive_int, help="missions to simulate "
+                          "(default: as many as the real ones, at least 10)")
     diagnose.add_argument("--scenes", choices=("drawn", "observed"), default="drawn",
                           help="the sim's scenes: drawn from the mission (unpaired), or rebuilt "
                           "from each real trial's first survey (paired, one sim trial each)")
-    diagnose.add_argument("--workers", type=int, default=1)
+    diagnose.add_argument("--workers", type=positive_int, default=1)
     diagnose.add_argument("--out", help="folder for report.json")
-    diagnose.add_argument("--seed", type=int, default=0, help="seed of the permutation tests")
+    diagnose.add_argument("--seed", type=seed, default=0, help="seed of the permutation tests")
     diagnose.add_argument("--skip-bad", action="store_true",
                           help="skip corrupt records and foreign files, and count them")
     diagnose.add_argument("--json", action="store_true")

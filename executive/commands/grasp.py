@@ -10,6 +10,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from ..configfile import positive_int, seed
 from ..skills.grasping.policies import LEARNED_POLICIES, POLICIES
 
 EXIT_BAD_INPUT = 2
@@ -130,12 +131,13 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
 
     dataset = verbs.add_parser("dataset", help="labelled grasps on simulated heaps")
     dataset.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
-    dataset.add_argument("--scenes", type=int, default=120)
-    dataset.add_argument("--views", type=int, default=None, help="camera poses a scene (10)")
-    dataset.add_argument("--grasps-per-view", type=int, default=None, help="(260)")
+    dataset.add_argument("--scenes", type=positive_int, default=120)
+    dataset.add_argument("--views", type=positive_int, default=None,
+                         help="camera poses a scene (10)")
+    dataset.add_argument("--grasps-per-view", type=positive_int, default=None, help="(260)")
     dataset.add_argument("--out", required=True)
-    dataset.add_argument("--seed", type=int, default=0)
-    dataset.add_argument("--workers", type=int, default=2)
+    dataset.add_argument("--seed", type=seed, default=0)
+    dataset.add_argument("--workers", type=positive_int, default=2)
     dataset.add_argument("--ray", metavar="ADDRESS", default=None,
                          help="run on a Ray cluster ('local' starts one here)")
     dataset.set_defaults(handler=cmd_dataset)
@@ -143,16 +145,16 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
     train = verbs.add_parser("train", help="fit the GQ-CNN on a dataset")
     train.add_argument("--data", required=True)
     train.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
-    train.add_argument("--epochs", type=int, default=8)
-    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--epochs", type=positive_int, default=8)
+    train.add_argument("--seed", type=seed, default=0)
     train.add_argument("--out", default=None, help="default: the committed model's path")
     train.set_defaults(handler=cmd_train)
 
     agreement = verbs.add_parser("agreement",
                                  help="ray-cast labels against physical grasp trials")
-    agreement.add_argument("--heaps", type=int, default=12)
-    agreement.add_argument("--grasps", type=int, default=8, help="grasps tried a heap")
-    agreement.add_argument("--workers", type=int, default=2)
+    agreement.add_argument("--heaps", type=positive_int, default=12)
+    agreement.add_argument("--grasps", type=positive_int, default=8, help="grasps tried a heap")
+    agreement.add_argument("--workers", type=positive_int, default=2)
     agreement.add_argument("--json", action="store_true")
     agreement.add_argument("--rows", action="store_true", help="with --json: every grasp")
     agreement.set_defaults(handler=cmd_agreement)
@@ -166,8 +168,8 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
                       help="T_world_camera, 4 x 4, in .json or .npy (default: looking down)")
     plan.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
     plan.add_argument("--model", default=None, help="weights (default: the committed ones)")
-    plan.add_argument("--top", type=int, default=5, help="candidates to print")
-    plan.add_argument("--seed", type=int, default=0)
+    plan.add_argument("--top", type=positive_int, default=5, help="candidates to print")
+    plan.add_argument("--seed", type=seed, default=0)
     plan.add_argument("--json", action="store_true")
     plan.add_argument("--out", default=None, help="picture with the grasps drawn (.png)")
     plan.set_defaults(handler=cmd_plan)

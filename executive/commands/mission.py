@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn
 from rich.table import Table
 
-from ..configfile import ConfigError, Problem
+from ..configfile import ConfigError, Problem, seed
 from ..faults import parse_fault
 from ..mission import load_mission, validate
 from .diagnosis import reality_files
@@ -180,7 +180,7 @@ def add_mission_parsers(commands: argparse._SubParsersAction) -> None:
     """Add run, validate, tree and recovery to the top-level parser."""
     run = commands.add_parser("run", help="run a mission")
     run.add_argument("mission")
-    run.add_argument("--seed", type=int, help="override the mission's world seed")
+    run.add_argument("--seed", type=seed, help="override the mission's world seed")
     run.add_argument("--report", help="write the JSON report here")
     run.add_argument("--log", help="write the trial log (JSON Lines) here")
     run.add_argument("--rerun", help="write a rerun recording (.rrd) here")

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from rich.table import Table
 
+from ..configfile import positive_int, seed
 from ..world.reality import NOMINAL, Reality, load_reality, packaged_realities, reality_path
 
 
@@ -154,17 +155,18 @@ def add_world_parser(commands: argparse._SubParsersAction) -> None:
     for name, (_, _, help_text) in WORLD_COMMANDS.items():
         sub = world_commands.add_parser(name, help=help_text, description=help_text)
         sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
-        sub.add_argument("--seed", type=int, default=0)
+        sub.add_argument("--seed", type=seed, default=0)
         sub.add_argument("--reality", action="append", metavar="FILE|NAME",
                          help=f"reality file(s), or one of {packaged_realities()} "
                          "(default: hsr)")
         sub.add_argument("--nominal", action="store_true",
                          help="the nominal simulation: no reality effects")
         if name == "imprecision":
-            sub.add_argument("--trials", type=int, default=25, help="targets per controller")
-            sub.add_argument("--workers", type=int, default=1, help="processes")
+            sub.add_argument("--trials", type=positive_int, default=25,
+                             help="targets per controller")
+            sub.add_argument("--workers", type=positive_int, default=1, help="processes")
         if name == "noise":
-            sub.add_argument("--frames", type=int, default=30)
+            sub.add_argument("--frames", type=positive_int, default=30)
         if name == "snapshot":
             sub.add_argument("--out", required=True, help="PNG file to write")
         sub.set_defaults(handler=WORLD_COMMANDS[name][0], table=WORLD_COMMANDS[name][1])

@@ -11,8 +11,9 @@ A reality file lists effects by built-in name or by ``module:Class``::
 
 from __future__ import annotations
 
-import difflib
 import importlib
+import math
+import numbers
 import zlib
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
@@ -20,7 +21,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configfile import ConfigError, Node, Problem, expect_mapping, expect_number, load
+from ..configfile import (
+    ConfigError,
+    Node,
+    Problem,
+    describe,
+    expect_mapping,
+    expect_number,
+    is_file,
+    load,
+    shown,
+    suggest,
+)
 from ..configfile import unknown_keys as _unknown_keys
 from ..robot.camera import Intrinsics
 from .effects import BUILTIN, Effect, ObjectPhysics
@@ -147,24 +159,85 @@ NOMINAL = Reality()
 def resolve_effect(type_name: str) -> type[Effect]:
     """Return the effect class named by a built-in name or ``module:Class``.
 
-    Raises LookupError saying what was not found.
+    Raises LookupError saying what was not found or what is wrong: a name that is no module
+    path, a module whose import fails (any exception, a SyntaxError, even ``sys.exit``; only
+    KeyboardInterrupt goes through), a class that is no Effect subclass (or is Effect itself)
+    or whose ``name``, ``prior`` or ``defaults`` are malformed.
     """
     if ":" not in type_name:
         if type_name not in BUILTIN:
-            close = difflib.get_close_matches(type_name, list(BUILTIN), n=1)
-            hint = f"did you mean '{close[0]}'? " if close else ""
-            raise LookupError(f"unknown effect '{type_name}'; {hint}built-in effects are "
+            close = suggest(type_name, BUILTIN)
+            hint = f"did you mean '{close}'? " if close else ""
+            raise LookupError(f"unknown effect {shown(type_name)}; {hint}built-in effects are "
                               f"{sorted(BUILTIN)}, or give 'module:Class'")
         return BUILTIN[type_name]
     module_name, _, class_name = type_name.partition(":")
+    if not all(part.isidentifier() for part in module_name.split(".")) \
+            or not class_name.isidentifier():
+        raise LookupError(f"{shown(type_name)} is not a 'module:Class' name: give an absolute "
+                          "module path and a class name, as in 'mypackage.effects:Glare'")
+    module = _import(module_name)
     try:
-        module = importlib.import_module(module_name)
+        cls = getattr(module, class_name, None)
+    except Exception as err:  # a module-level __getattr__ that fails
+        raise LookupError(f"cannot read '{class_name}' in module '{module_name}': "
+                          f"{type(err).__name__}: {err}") from None
+    if not (isinstance(cls, type) and issubclass(cls, Effect)) or cls is Effect:
+        raise LookupError(f"'{class_name}' in module '{module_name}' is not an Effect subclass")
+    wrong = effect_class_problem(cls)
+    if wrong:
+        raise LookupError(f"effect class '{type_name}' {wrong}")
+    return cls
+
+
+def _import(module_name: str) -> object:
+    """Return the module ``module_name``, imported.
+
+    Raises LookupError for any failure of the import, the module's own code included.
+    """
+    try:
+        return importlib.import_module(module_name)
     except ImportError as err:
         raise LookupError(f"cannot import module '{module_name}': {err}") from None
-    cls = getattr(module, class_name, None)
-    if not (isinstance(cls, type) and issubclass(cls, Effect)):
-        raise LookupError(f"'{class_name}' in module '{module_name}' is not an Effect subclass")
-    return cls
+    except KeyboardInterrupt:
+        raise
+    except SystemExit as err:
+        raise LookupError(f"module '{module_name}' called sys.exit({err.code!r}) as it was "
+                          "imported") from None
+    except BaseException as err:  # the module's own code failed: report it, do not crash
+        raise LookupError(f"importing module '{module_name}' failed: "
+                          f"{type(err).__name__}: {err}") from None
+
+
+def effect_class_problem(cls: type[Effect]) -> str | None:
+    """Return what is wrong with an effect class's declarations, or None: ``name`` must be
+    text, ``prior`` a mapping of parameter names to (lo, hi) pairs of finite numbers with
+    lo <= hi, and ``defaults`` a mapping of some of those names to numbers."""
+    if not isinstance(cls.name, str):
+        return f"has a name that is not text: {describe(cls.name)}"
+    prior, defaults = cls.prior, cls.defaults
+    if not isinstance(prior, dict):
+        return f"has a prior that is not a mapping of parameter ranges: {describe(prior)}"
+    for key, bounds in prior.items():
+        if not isinstance(key, str):
+            return f"has a prior parameter name that is not text: {describe(key)}"
+        if not (isinstance(bounds, tuple | list) and len(bounds) == 2
+                and all(_finite(b) for b in bounds) and bounds[0] <= bounds[1]):
+            return (f"has a malformed prior for '{key}': {describe(bounds)}; expected "
+                    "(lo, hi), two numbers with lo <= hi")
+    if not isinstance(defaults, dict):
+        return f"has defaults that are not a mapping: {describe(defaults)}"
+    for key, value in defaults.items():
+        if key not in prior or not _finite(value):
+            return (f"has a malformed default {describe(key)}: {describe(value)}; expected a "
+                    "number for a parameter of the prior")
+    return None
+
+
+def _finite(value: object) -> bool:
+    """Return whether ``value`` is a finite real number (not a bool)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) \
+        and math.isfinite(value)
 
 
 def parse_effects(node: Node) -> tuple[list[Effect], list[Problem]]:
@@ -189,8 +262,11 @@ def _parse_effect(item: Node) -> tuple[Effect | None, list[Problem]]:
     if "type" not in fields:
         return None, problems + [item.problem("missing required key 'type'")]
     type_node = fields["type"]
+    if not isinstance(type_node.value, str):
+        return None, problems + [type_node.problem(
+            f"expected an effect name or 'module:Class', got {describe(type_node.value)}")]
     try:
-        cls = resolve_effect(str(type_node.value))
+        cls = resolve_effect(type_node.value)
     except LookupError as err:
         return None, problems + [type_node.problem(str(err))]
     params_node = fields.get("params")
@@ -208,7 +284,23 @@ def _parse_effect(item: Node) -> tuple[Effect | None, list[Problem]]:
                     params[key] = float(value.value)
     if problems:
         return None, problems
-    return cls(**params), problems
+    return _make(cls, params, type_node)
+
+
+def _make(cls: type[Effect], params: dict[str, float],
+          type_node: Node) -> tuple[Effect | None, list[Problem]]:
+    """Return the effect ``cls(**params)``, reset once to check it, or None and the problem
+    (at ``type_node``) when its construction or reset raises."""
+    try:
+        effect = cls(**params)
+        if cls not in BUILTIN.values():
+            effect.reset(np.random.default_rng(0))
+    except KeyboardInterrupt:
+        raise
+    except BaseException as err:  # an outside effect's own code failed: report it
+        return None, [type_node.problem(f"effect '{type_node.value}' failed as it was made: "
+                                        f"{type(err).__name__}: {err}")]
+    return effect, []
 
 
 def load_reality(paths: str | Path | Iterable[str | Path]) -> Reality:
@@ -246,7 +338,7 @@ REALITIES_DIR = Path(__file__).resolve().parent.parent / "realities"
 def reality_path(name_or_path: str) -> Path:
     """Return the file of a packaged reality (``hsr``, ``workshop``) or the path given."""
     packaged = REALITIES_DIR / f"{name_or_path}.yaml"
-    return packaged if packaged.is_file() else Path(name_or_path)
+    return packaged if is_file(packaged) else Path(name_or_path)
 
 
 def packaged_realities() -> list[str]:
