@@ -20,6 +20,10 @@ from ..record.log_reader import TrialRecord
 
 PERMUTATIONS = 999
 ALPHA = 0.05
+REFINE_BELOW = 0.01
+"""A test whose first p-value falls below this is run again with enough permutations that its
+p-value can clear the Holm threshold (``refined_permutations``)."""
+MAX_PERMUTATIONS = 50_000
 MIN_VALUES = 5
 """A signal seen fewer times than this on either side is not tested."""
 
@@ -127,6 +131,12 @@ def _rate_gap(real: list[tuple[int, int]], sim: list[tuple[int, int]]) -> float:
     return abs(rate(real) - rate(sim))
 
 
+def refined_permutations(tests: int, alpha: float = ALPHA) -> int:
+    """Return how many permutations let a p-value resolve well below alpha / tests, Holm's
+    strictest threshold: 20 times past it, at most MAX_PERMUTATIONS."""
+    return int(min(MAX_PERMUTATIONS, max(PERMUTATIONS, np.ceil(20 * tests / alpha))))
+
+
 def holm(p_values: Sequence[float]) -> list[float]:
     """Return Holm's step-down adjusted p-values, in the order given."""
     order = np.argsort(p_values)
@@ -147,6 +157,7 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
     rng = np.random.default_rng(seed)
     out: dict[str, dict] = {}
     tests: list[tuple[str, str | None, float]] = []
+    rerun: list[tuple[int, object, list, list]] = []
     for stage in stages:
         r, s = stage_counts(real, stage), stage_counts(sim, stage)
         lo, hi = newcombe_interval(int(r.successes.sum()), int(r.attempts.sum()),
@@ -158,7 +169,10 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
             _, p = trial_permutation_p(_rate_gap, list(zip(r.attempts, r.successes, strict=True)),
                                        list(zip(s.attempts, s.successes, strict=True)), rng,
                                        permutations)
+            sides = (list(zip(r.attempts, r.successes, strict=True)),
+                     list(zip(s.attempts, s.successes, strict=True)))
             entry["rate_p"] = p
+            rerun.append((len(tests), _rate_gap, *sides))
             tests.append((stage, None, p))
         real_signals, sim_signals = signal_values(real, stage), signal_values(sim, stage)
         for name in sorted(set(real_signals) & set(sim_signals)):
@@ -167,8 +181,18 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
                 continue
             statistic, p = trial_permutation_p(_energy, a, b, rng, permutations)
             entry["signals"][name] = {"statistic": statistic, "p_value": p}
+            rerun.append((len(tests), _energy, a, b))
             tests.append((stage, name, p))
         out[stage] = entry
+    # A p-value at the floor of the first permutations cannot clear Holm's threshold: refine.
+    many = refined_permutations(len(tests), alpha)
+    for index, statistic, a, b in rerun:
+        stage, name, p = tests[index]
+        if p < REFINE_BELOW and many > permutations:
+            _, p = trial_permutation_p(statistic, a, b, rng, many)
+            tests[index] = (stage, name, p)
+            target = out[stage] if name is None else out[stage]["signals"][name]
+            target["rate_p" if name is None else "p_value"] = p
     adjusted = holm([p for *_, p in tests])
     best: dict[str, float] = {}
     for (stage, name, _), q in zip(tests, adjusted, strict=True):
