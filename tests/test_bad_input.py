@@ -306,7 +306,7 @@ def test_a_config_error_survives_pickling_and_a_worker_process(tmp_path):
 def test_the_bench_commands_check_their_files_before_starting_workers(tmp_path, capsys):
     err = _exits_2(["bench", "grasp", "--reality", tmp_path / "missing.yaml", "--workers", "2"],
                    capsys)
-    assert "missing.yaml:0:0: <top>: cannot read file" in err
+    assert "--reality: '" in err and "missing.yaml' is no packaged reality" in err
     bad_mission = _write(tmp_path, "bad.yaml", "robot: {controller: teleport}\n")
     err = _exits_2(["bench", "declutter", bad_mission, "--workers", "2"], capsys)
     assert f"{bad_mission}:1:21: robot.controller: unknown controller 'teleport'" in err

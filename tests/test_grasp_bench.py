@@ -8,7 +8,7 @@ from executive.skills.grasping.policies import POLICIES
 
 @pytest.mark.parametrize("policy", ["dexnet_mm", "pca"])
 def test_one_grasp_trial_lifts_the_cube_and_times_the_plans(policy):
-    outcome = run_trial(GraspTrial(POLICIES[policy], 0, 0, trial_seed(0, 0, 0), "hsr"))
+    outcome = run_trial(GraspTrial(POLICIES[policy], 0, 0, trial_seed(0, 0, 0), ("hsr",)))
     assert outcome["object"] == "l1_cube" and outcome["level"] == 1
     assert outcome["result"] == "success"
     # Two plans: from the first view, and again from close after the base move.

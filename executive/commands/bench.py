@@ -12,7 +12,8 @@ from rich.table import Table
 from ..configfile import ConfigError, Problem, index_list, positive_int, seed, seed_list
 from ..faults import parse_fault
 from ..mission import load_mission
-from ..world.reality import load_reality, reality_path
+from ..world.reality import load_reality
+from .diagnosis import reality_files
 
 
 def _inject(specs: list[str] | None) -> tuple:
@@ -37,8 +38,9 @@ def cmd_bench_declutter(args: argparse.Namespace) -> int:
     from ..experiments.declutter import declutter_bench
 
     inject = _inject(args.inject)
-    load_reality(load_mission(args.mission).world.reality)
-    result = declutter_bench(args.mission, args.seeds, args.workers, inject)
+    realities = reality_files(args.reality)
+    load_reality(realities or load_mission(args.mission).world.reality)
+    result = declutter_bench(args.mission, args.seeds, args.workers, inject, realities)
     if args.json:
         print(json.dumps(result, indent=2))
         return 0
@@ -74,10 +76,11 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
         print(f"error: --objects: no benchmark object {', '.join(map(str, beyond))}; the "
               f"indices run from 0 to {len(BENCHMARK) - 1}", file=sys.stderr)
         return 2
-    load_reality(reality_path(args.reality))  # every problem now, before any worker starts
+    realities = args.reality or ["hsr"]
+    reality_files(realities)  # every problem now, before any worker starts
     try:
         result = grasp_bench([POLICIES[p] for p in names], args.attempts, args.seed,
-                             args.workers, args.reality, objects)
+                             args.workers, realities, objects)
     except ModelFileError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -113,6 +116,9 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     declutter.add_argument("--seeds", type=seed_list, default="1-5", help="e.g. 1-5 or 1,3,7")
     declutter.add_argument("--workers", type=positive_int, default=2)
     declutter.add_argument("--inject", action="append", metavar="SPEC")
+    declutter.add_argument("--reality", action="append", metavar="FILE|NAME",
+                           help="reality file or packaged name (repeatable): the whole reality, "
+                           "replacing the mission's own list")
     declutter.add_argument("--json", action="store_true")
     declutter.set_defaults(handler=cmd_bench_declutter)
     grasp = kinds.add_parser("grasp", help="the paper's grasp experiment (Fig. 6)")
@@ -120,7 +126,9 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     grasp.add_argument("--attempts", type=positive_int, default=5)
     grasp.add_argument("--seed", type=seed, default=0)
     grasp.add_argument("--workers", type=positive_int, default=2)
-    grasp.add_argument("--reality", default="hsr")
+    grasp.add_argument("--reality", action="append", metavar="FILE|NAME",
+                       help="reality file or packaged name (repeatable): the whole reality "
+                       "(default: hsr)")
     grasp.add_argument("--objects", type=index_list, default=None,
                        help="benchmark indices, e.g. 0,12,20")
     grasp.add_argument("--json", action="store_true")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -18,6 +18,8 @@ class DeclutterTask:
     mission_path: str
     seed: int
     inject: tuple[FaultSpec, ...] = ()
+    realities: tuple[str, ...] = ()
+    """Reality files replacing the mission's own list; empty keeps it."""
 
 
 def run_one(task: DeclutterTask) -> dict:
@@ -26,8 +28,10 @@ def run_one(task: DeclutterTask) -> dict:
     from ..runner import RunOptions, run_mission
 
     started = time.perf_counter()
-    run = run_mission(load_mission(task.mission_path),
-                      RunOptions(seed=task.seed, inject=task.inject))
+    mission = load_mission(task.mission_path)
+    if task.realities:
+        mission = replace(mission, world=replace(mission.world, reality=task.realities))
+    run = run_mission(mission, RunOptions(seed=task.seed, inject=task.inject))
     r = run.report
     return {"seed": task.seed, "status": r["status"], "objects": len(r["objects"]),
             "placed_correct": r["placed_correct"], "placed_wrong": r["placed_wrong"],
@@ -38,10 +42,11 @@ def run_one(task: DeclutterTask) -> dict:
 
 
 def declutter_bench(mission_path: str, seeds: list[int], workers: int = 1,
-                    inject: tuple[FaultSpec, ...] = ()) -> dict:
-    """Return per-seed summaries and their medians and means."""
-    runs = map_tasks(run_one, [DeclutterTask(mission_path, s, inject) for s in seeds],
-                     workers=workers, progress="missions")
+                    inject: tuple[FaultSpec, ...] = (), realities: tuple[str, ...] = ()) -> dict:
+    """Return per-seed summaries and their medians and means; ``realities`` (files) replace
+    the mission's reality when given."""
+    runs = map_tasks(run_one, [DeclutterTask(mission_path, s, inject, tuple(realities))
+                               for s in seeds], workers=workers, progress="missions")
     correct = [r["placed_correct"] for r in runs]
     return {"mission": mission_path, "runs": runs,
             "mean_placed_correct": float(np.mean(correct)),

@@ -48,7 +48,8 @@ class GraspTrial:
     object_index: int
     attempt: int
     seed: int
-    reality: str
+    reality: tuple[str, ...]
+    """The reality's files or packaged names, in order: the whole reality."""
 
 
 class TimedPlanner:
@@ -78,7 +79,7 @@ def run_trial(trial: GraspTrial) -> dict:
     """Run one attempt; return its outcome, the planning times and what the grasp was."""
     spec = BENCHMARK[trial.object_index]
     rng = np.random.default_rng(trial.seed)
-    reality = load_reality(reality_path(trial.reality))
+    reality = load_reality([reality_path(r) for r in trial.reality])
     outcome: dict = {"policy": trial.policy.name, "object": spec.id, "level": spec.level,
                      "attempt": trial.attempt, "seed": trial.seed}
     planner = TimedPlanner(trial.policy.planner(seed=trial.seed))
@@ -112,14 +113,15 @@ def run_trial(trial: GraspTrial) -> dict:
 
 
 def grasp_bench(policies: Sequence[PolicySpec], attempts: int = 5, seed: int = 0,
-                workers: int = 1, reality: str = "hsr", objects: list[int] | None = None) -> dict:
+                workers: int = 1, reality: Sequence[str] = ("hsr",),
+                objects: list[int] | None = None) -> dict:
     """Return per policy the success rate by level and overall, planning times and the
     failures by kind, with the paper's Fig. 6 beside."""
     indices = list(range(len(BENCHMARK))) if objects is None else objects
-    trials = [GraspTrial(policy, i, a, trial_seed(seed, i, a), reality)
+    trials = [GraspTrial(policy, i, a, trial_seed(seed, i, a), tuple(reality))
               for i in indices for a in range(attempts) for policy in policies]
     results = map_tasks(run_trial, trials, workers, progress="grasp trials")
-    summary = {"attempts": attempts, "seed": seed, "reality": reality, "policies": {},
+    summary = {"attempts": attempts, "seed": seed, "reality": "+".join(reality), "policies": {},
                "paper_fig6": {p.name: dict(p.paper_fig6) for p in POLICIES.values()},
                "trials": results}
     for policy in policies:
