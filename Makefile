@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench guard guard-record clean
+.PHONY: run test lint bench bench-diagnosis guard guard-record clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -29,6 +29,25 @@ bench: $(STAMP)
 	$(BIN)/executive bench declutter missions/machine_shop.yaml --seeds 1-5 --workers 2
 	$(BIN)/executive bench grasp --policies dexnet_mm,dexnet4,pca --attempts 5 --workers 2
 	$(BIN)/executive grasp agreement --heaps 16 --grasps 8 --workers 2
+	$(MAKE) bench-diagnosis
+
+# The diagnosis's worked example (docs/diagnosis.md): three kinds of "real" data against one
+# simulation of the hsr reality, which the second and third diagnoses reuse. About 10 minutes.
+DIAG_OUT := out/diagnosis
+DIAG_MISSION := examples/missions/three_objects.yaml
+bench-diagnosis: $(STAMP)
+	rm -rf $(DIAG_OUT)
+	$(BIN)/executive collect $(DIAG_MISSION) --reality hsr \
+		--reality examples/realities/head_tilt.yaml --trials 10 --out $(DIAG_OUT)/real_tilt --workers 2
+	$(BIN)/executive collect $(DIAG_MISSION) --reality hsr \
+		--reality examples/realities/worn_pads.yaml --trials 10 --out $(DIAG_OUT)/real_pads --workers 2
+	$(BIN)/executive collect $(DIAG_MISSION) --reality hsr --trials 10 --seed 101 \
+		--out $(DIAG_OUT)/real_null --workers 2
+	for case in tilt pads null; do \
+		EXECUTIVE_CACHE=$(DIAG_OUT)/cache $(BIN)/executive diagnose --real $(DIAG_OUT)/real_$$case \
+			--mission $(DIAG_MISSION) --sim-trials 10 --workers 2 --out $(DIAG_OUT)/report_$$case \
+			|| exit 1; \
+	done
 
 # The behaviour guard (guard/run.py): structural changes leave every case's outputs as recorded.
 # About 45 minutes on 2 cores.
