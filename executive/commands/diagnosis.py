@@ -118,6 +118,9 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         (out / "report.json").write_text(json.dumps(report, indent=2))
+        from ..diagnosis.html_report import write_html
+
+        write_html(report, real.trials, sim.trials, out / "report.html")
     return report
 
 
@@ -155,7 +158,7 @@ def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
                           help="the sim's scenes: drawn from the mission (unpaired), or rebuilt "
                           "from each real trial's first survey (paired, one sim trial each)")
     diagnose.add_argument("--workers", type=positive_int, default=1)
-    diagnose.add_argument("--out", help="folder for report.json")
+    diagnose.add_argument("--out", help="folder for report.json and report.html")
     diagnose.add_argument("--seed", type=seed, default=0, help="seed of the permutation tests")
     diagnose.add_argument("--skip-bad", action="store_true",
                           help="skip corrupt records and foreign files, and count them")

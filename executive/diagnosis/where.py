@@ -87,14 +87,15 @@ def newcombe_interval(x1: int, n1: int, x2: int, n2: int, z: float = 1.96) -> tu
     if n1 == 0 or n2 == 0:
         return float("nan"), float("nan")
     p1, p2 = x1 / n1, x2 / n2
-    l1, u1 = _wilson(x1, n1, z)
-    l2, u2 = _wilson(x2, n2, z)
+    l1, u1 = wilson_interval(x1, n1, z)
+    l2, u2 = wilson_interval(x2, n2, z)
     d = p1 - p2
     return (d - np.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2),
             d + np.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2))
 
 
-def _wilson(x: int, n: int, z: float) -> tuple[float, float]:
+def wilson_interval(x: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Return the Wilson score interval of a proportion, ``x`` successes in ``n`` > 0."""
     p = x / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
