@@ -142,3 +142,22 @@ def test_diagnose_exits_2_on_an_empty_folder_and_a_mission_that_does_not_match(t
     assert main(["diagnose", "--real", str(sim), "--sim", str(sim), "--mission",
                  "missions/machine_shop.yaml"]) == 2
     assert "is not the mission 'machine_shop'" in capsys.readouterr().err
+
+
+def test_diagnose_exits_2_when_the_logs_put_down_other_objects_than_the_mission(tmp_path,
+                                                                                capsys):
+    from executive.cli import main
+    mission = tmp_path / "one_box.yaml"
+    mission.write_text("name: one_box\nworld: {ids: [battery_box_1]}\n")
+    logs = write_logs(tmp_path / "logs", synthetic_trials(2, 18), mission="one_box")
+    assert main(["diagnose", "--real", str(logs), "--sim", str(logs), "--mission",
+                 str(mission)]) == 2
+    assert "objects: the log has no count of objects, but" in capsys.readouterr().err
+
+
+def test_a_log_error_survives_pickling():
+    import pickle
+
+    from executive.record.log_reader import LogError, LogProblem
+    error = LogError([LogProblem(Path("a.jsonl"), 3, "stage", "bad")])
+    assert str(pickle.loads(pickle.dumps(error))) == "a.jsonl:3: stage: bad"

@@ -36,6 +36,19 @@ def reality_files(names: list[str] | None, where: str = "--reality") -> tuple[st
     return tuple(paths)
 
 
+def object_count(mission) -> int:
+    """Return how many objects ``mission`` puts down."""
+    from ..robot.site import CLASSES
+    from ..world.catalogue.objects import BENCHMARK
+
+    spec = mission.world
+    if spec.ids:
+        return len(spec.ids)
+    if spec.objects == "machine_shop":
+        return spec.per_class * len(CLASSES)
+    return sum(o.level in spec.levels for o in BENCHMARK)
+
+
 def cmd_collect(args: argparse.Namespace) -> dict:
     """Run the missions and write their logs; return the summary."""
     from ..diagnosis.collect import collect
@@ -105,10 +118,18 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
                            f"{real.trials[0].path}") for t in real.trials + sim.trials
                 if t.stages != stages]
     if args.mission:
-        name = load_mission(args.mission).name
-        problems += [LogProblem(t.path, 1, "mission", f"'{t.header.get('mission')}' is not "
-                                f"the mission '{name}' of {args.mission}")
-                     for t in real.trials + sim.trials if t.header.get("mission") != name]
+        mission = load_mission(args.mission)
+        expected = object_count(mission)
+        for t in real.trials + sim.trials:
+            if t.header.get("mission") != mission.name:
+                problems.append(LogProblem(t.path, 1, "mission", f"'{t.header.get('mission')}' "
+                                           f"is not the mission '{mission.name}' of "
+                                           f"{args.mission}"))
+            elif t.header.get("objects") != expected:
+                said = t.header.get("objects")
+                what = "no count of objects" if said is None else f"{said} objects"
+                problems.append(LogProblem(t.path, 1, "objects", f"the log has {what}, but "
+                                           f"{args.mission} puts down {expected}"))
     if problems:
         raise LogError(problems)
     report = compare(real.trials, sim.trials, stages, seed=args.seed)

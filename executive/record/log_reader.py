@@ -47,6 +47,9 @@ class LogError(Exception):
         self.problems = problems
         super().__init__("\n".join(map(str, problems)))
 
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.problems,))
+
 
 @dataclass
 class TrialRecord:
