@@ -11,6 +11,7 @@ import textwrap
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
 import pytest
 
 from executive.cli import main
@@ -325,3 +326,58 @@ def test_validate_checks_the_reality_files_a_mission_names(tmp_path, capsys):
     mission = _mission_naming(tmp_path, broken)
     err = _exits_2(["validate", mission], capsys)
     assert f"{broken}:3:25: effects[0].params.radius_mm: 5 is outside the prior range" in err
+
+
+# -- grasp plan's inputs -------------------------------------------------------------------------
+
+INTRINSICS = "537.49,536.6,319.97,244.55"
+
+
+def _depth(tmp_path, depth):
+    path = tmp_path / "d.npy"
+    np.save(path, depth)
+    return str(path)
+
+
+def _flat_depth(shape=(480, 640)):
+    depth = np.full(shape, 0.9)
+    depth[200:260, 300:360] = 0.85
+    return depth
+
+
+def test_grasp_plan_refuses_an_out_file_that_is_no_image(tmp_path, capsys):
+    err = _exits_2(["grasp", "plan", "--depth", _depth(tmp_path, _flat_depth()),
+                    "--intrinsics", INTRINSICS, "--out", str(tmp_path / "x.txt")], capsys)
+    assert "--out: " in err and "x.txt' is no image file name" in err
+
+
+def test_grasp_plan_writes_its_picture_into_a_folder_it_makes(tmp_path):
+    out = tmp_path / "new" / "folder" / "grasps.png"
+    assert main(["grasp", "plan", "--depth", _depth(tmp_path, _flat_depth()), "--intrinsics",
+                 INTRINSICS, "--out", str(out), "--json"]) == 0
+    assert out.stat().st_size > 0
+
+
+def test_grasp_plan_names_infinite_depths_and_a_principal_point_outside_the_image(tmp_path,
+                                                                                  capsys):
+    depth = _flat_depth()
+    depth[0, 0] = np.inf
+    err = _exits_2(["grasp", "plan", "--depth", _depth(tmp_path, depth), "--intrinsics",
+                    "537,536,700,244"], capsys)
+    assert "holds infinite depths" in err and "millimetres" not in err
+    err = _exits_2(["grasp", "plan", "--depth", _depth(tmp_path, _flat_depth()),
+                    "--intrinsics", "537,536,700,244"], capsys)
+    assert "principal point (700, 244) lies outside the 640 x 480 depth image" in err
+
+
+def test_grasp_plan_names_a_camera_pose_that_is_no_matrix_of_numbers(tmp_path, capsys):
+    pose = tmp_path / "pose.json"
+    pose.write_text('[["a", 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]')
+    err = _exits_2(["grasp", "plan", "--depth", _depth(tmp_path, _flat_depth()),
+                    "--intrinsics", INTRINSICS, "--camera-pose", str(pose)], capsys)
+    assert f"{pose}: expected a 4 x 4 matrix of numbers" in err
+
+
+def test_grasp_plan_takes_depth_shaped_h_w_1(tmp_path):
+    assert main(["grasp", "plan", "--depth", _depth(tmp_path, _flat_depth()[..., None]),
+                 "--intrinsics", INTRINSICS, "--json"]) == 0

@@ -75,6 +75,10 @@ def cmd_agreement(args: argparse.Namespace) -> int:
     return 0
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
+"""What ``grasp plan --out`` can write the picture as."""
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     """Plan a grasp on a recorded frame; print it and the next candidates, draw them."""
     from ..skills.classify import ModelFileError
@@ -82,6 +86,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from ..skills.grasping.depth_frame import sampling_region
     from ..skills.grasping.recorded import FrameError, describe, draw, read_frame
 
+    if args.out and Path(args.out).suffix.lower() not in IMAGE_SUFFIXES:
+        print(f"error: --out: '{args.out}' is no image file name: give one ending in "
+              f"{', '.join(IMAGE_SUFFIXES)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         recorded = read_frame(Path(args.depth), args.intrinsics,
                               Path(args.rgb) if args.rgb else None,
@@ -107,7 +115,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.out:
         import cv2
 
-        cv2.imwrite(args.out, draw(recorded.picture, recorded.frame, candidates))
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        if not cv2.imwrite(args.out, draw(recorded.picture, recorded.frame, candidates)):
+            print(f"error: --out: could not write '{args.out}'", file=sys.stderr)
+            return EXIT_BAD_INPUT
     if args.json:
         print(json.dumps({"policy": args.policy, "chosen": rows[0], "next": rows[1:]},
                          indent=2))

@@ -48,17 +48,26 @@ def parse_intrinsics(text: str, width: int, height: int) -> Intrinsics:
         fx, fy, cx, cy = (float(v) for v in text.split(","))
     except ValueError:
         raise ValueError(f"--intrinsics: expected fx,fy,cx,cy in pixels, got '{text}'") from None
+    if not all(np.isfinite((fx, fy, cx, cy))):
+        raise ValueError(f"--intrinsics: expected finite numbers, got '{text}'")
     if fx <= 0 or fy <= 0:
         raise ValueError(f"--intrinsics: focal lengths must be positive, got {fx}, {fy}")
+    if not (0 <= cx < width and 0 <= cy < height):
+        raise ValueError(f"--intrinsics: the principal point ({cx:g}, {cy:g}) lies outside the "
+                         f"{width} x {height} depth image")
     return Intrinsics(width, height, fx, fy, cx, cy)
 
 
 def _read_pose(path: Path) -> np.ndarray:
-    if path.suffix == ".npy":
-        pose = np.load(path)
-    else:
-        pose = np.asarray(json.loads(path.read_text()), dtype=float)
-    if pose.shape != (4, 4) or not np.allclose(pose[3], (0, 0, 0, 1)):
+    try:
+        if path.suffix == ".npy":
+            pose = np.asarray(np.load(path), dtype=float)
+        else:
+            pose = np.asarray(json.loads(path.read_text()), dtype=float)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{path}: expected a 4 x 4 matrix of numbers ({err})") from None
+    if pose.shape != (4, 4) or not np.all(np.isfinite(pose)) \
+            or not np.allclose(pose[3], (0, 0, 0, 1)):
         raise ValueError(f"{path}: expected a 4 x 4 homogeneous transform, got shape "
                          f"{pose.shape}")
     R = pose[:3, :3]
@@ -84,17 +93,23 @@ def read_frame(depth: Path, intrinsics: str, rgb: Path | None = None,
     depth_m = None
     try:
         depth_m = np.load(depth).astype(np.float64)
+        if depth_m.ndim == 3 and depth_m.shape[2] == 1:  # (H, W, 1), as some drivers save it
+            depth_m = depth_m[..., 0]
         if depth_m.ndim != 2:
             problems.append(f"{depth}: expected a 2-D depth image, got shape {depth_m.shape}")
             depth_m = None
         elif not np.any(np.isfinite(depth_m) & (depth_m > 0)):
             problems.append(f"{depth}: no pixel has depth (all 0 or NaN)")
             depth_m = None
+        elif np.isinf(depth_m).any():
+            problems.append(f"{depth}: holds infinite depths: give 0 or NaN where a pixel has "
+                            "no depth")
+            depth_m = None
         elif np.nanmax(depth_m) > MAX_DEPTH_M:
             problems.append(f"{depth}: depths up to {np.nanmax(depth_m):.0f}: give metres, "
                             "not millimetres")
             depth_m = None
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, TypeError) as err:
         problems.append(f"{depth}: not a readable .npy depth image ({err})")
     shape = depth_m.shape if depth_m is not None else None
     k = None
