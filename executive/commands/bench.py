@@ -38,8 +38,9 @@ def cmd_bench_declutter(args: argparse.Namespace) -> int:
     from ..experiments.declutter import declutter_bench
 
     inject = _inject(args.inject)
-    realities = reality_files(args.reality)
-    load_reality(realities or load_mission(args.mission).world.reality)
+    realities = reality_files(args.reality)  # loads them: every problem now
+    if not realities:
+        load_reality(load_mission(args.mission).world.reality)
     result = declutter_bench(args.mission, args.seeds, args.workers, inject, realities)
     if args.json:
         print(json.dumps(result, indent=2))
