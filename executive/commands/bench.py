@@ -38,9 +38,10 @@ def cmd_bench_declutter(args: argparse.Namespace) -> int:
     from ..experiments.declutter import declutter_bench
 
     inject = _inject(args.inject)
-    realities = reality_files(args.reality)  # loads them: every problem now
+    mission = load_mission(args.mission)  # every problem of the file, before any worker
+    realities = reality_files(args.reality)  # loads them
     if not realities:
-        load_reality(load_mission(args.mission).world.reality)
+        load_reality(mission.world.reality)
     result = declutter_bench(args.mission, args.seeds, args.workers, inject, realities)
     if args.json:
         print(json.dumps(result, indent=2))
