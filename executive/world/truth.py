@@ -44,7 +44,8 @@ class Truth:
         """Return the true position of an object's frame (ground truth, for scoring)."""
         world = self._world
         com, orientation = p.getBasePositionAndOrientation(body, physicsClientId=world.client)
-        offset = np.asarray(world.objects[body].physics.com_offset_m)
+        placed = world.objects[body]
+        offset = np.add(placed.spec.com_offset, placed.physics.com_offset_m)
         R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
         return np.asarray(com) - R @ offset
 

@@ -1,21 +1,25 @@
 """The benchmark set of the catalogue: 25 graded test objects.
 
-``level1`` returns ten basic shapes (yellow), ``level2`` eight adversarial contours (red) and
-``level3`` seven hard cases: thin, tiny, heavy, slippery, irregular (teal). ``objects`` joins
-them into ``BENCHMARK``.
+``level1`` returns ten basic shapes (yellow); ``level2`` eight adversarial shapes (red): four
+contours made of bars and four that defeat a grasp at the centroid (a ring and a horseshoe
+wider than the jaws' throw every way, a mallet whose steel head holds the mass far from its
+footprint's centre, an angle bracket whose tall flange sets a centroid grasp above its plate);
+``level3`` seven irregular meshes (teal): four from pybullet's random set (``random_set``) and
+three hand-made (``handmade``: a hook, a curved tapered handle, a block with a slanted top).
+``objects`` joins them into ``BENCHMARK``; ``docs/grasping.md`` says why each level is hard.
 """
 
-import math
 
+from . import handmade, random_set
 from .shapes import (
     ORIGIN,
     ObjectSpec,
     Part,
-    bar,
     box,
     cylinder,
     cylinder_x,
     hex_prism_z,
+    make_mesh_spec,
     make_spec,
     slab,
     sphere,
@@ -50,31 +54,62 @@ def level1() -> tuple[ObjectSpec, ...]:
 
 
 def level2() -> tuple[ObjectSpec, ...]:
-    """Eight adversarial contours in red: 20 mm arms, 20 mm thick."""
+    """Eight adversarial shapes in red: four contours of 20 mm bars and four that defeat a
+    centroid grasp."""
     t, w = 0.02, 0.02
-    star = tuple(box(0.045, 0.008, t / 2, (0.0, 0.0, t / 2), (0.0, 0.0, k * math.pi / 4))
-                 for k in range(4))
-    crescent = tuple(box(0.008, 0.035 * math.sin(math.radians(20)) + 0.003, t / 2,
-                         (0.035 * math.cos(a), 0.035 * math.sin(a), t / 2), (0.0, 0.0, a))
-                     for a in (math.radians(d) for d in (-80, -40, 0, 40, 80)))
-    shapes = (
+    contours = (
         ("l2_l_shape", "L shape", (slab(0, 0, 0.08, w, t), slab(0, w, w, 0.07, t))),
         ("l2_t_shape", "T shape", (slab(0, 0.05, 0.08, 0.07, t), slab(0.03, 0, 0.05, 0.05, t))),
         ("l2_cross", "cross", (slab(0, 0.03, 0.08, 0.05, t), slab(0.03, 0, 0.05, 0.08, t))),
-        ("l2_u_shape", "U shape", (slab(0, 0, 0.07, w, t), slab(0, w, w, 0.07, t),
-                                   slab(0.05, w, 0.07, 0.07, t))),
-        ("l2_z_shape", "Z shape", (slab(0, 0.06, 0.07, 0.08, t), slab(0, 0, 0.07, w, t),
-                                   bar(0.06, 0.07, 0.01, 0.01, w, t))),
-        ("l2_star", "eight-point star", star),
         ("l2_e_shape", "E shape", (slab(0, 0, w, 0.08, t), slab(w, 0, 0.06, 0.015, t),
                                    slab(w, 0.0325, 0.06, 0.0475, t),
                                    slab(w, 0.065, 0.06, 0.08, t))),
-        ("l2_crescent", "crescent", crescent),
     )
     reds = ((0.85, 0.15, 0.15), (0.80, 0.10, 0.20), (0.90, 0.20, 0.10), (0.75, 0.12, 0.12))
-    return tuple(make_spec(object_id, name, parts, 500 * sum(volume(q) for q in parts), 0.6,
+    bars = tuple(make_spec(object_id, name, parts, 500 * sum(volume(q) for q in parts), 0.6,
                            reds[i % len(reds)], level=2)
-                 for i, (object_id, name, parts) in enumerate(shapes))
+                 for i, (object_id, name, parts) in enumerate(contours))
+    return bars + (
+        make_mesh_spec("l2_ring", "ring 150 mm across", handmade.mesh("ring"), 0.11, 0.6,
+                       (0.85, 0.20, 0.20), level=2),
+        make_mesh_spec("l2_horseshoe", "horseshoe 152 mm across", handmade.mesh("horseshoe"),
+                       0.10, 0.6, (0.80, 0.15, 0.25), level=2),
+        make_spec("l2_mallet", "mallet with a steel head", _mallet(), 0.55, 0.6,
+                  (0.90, 0.25, 0.15), level=2, densities=(0.7, 7.8)),
+        make_spec("l2_bracket", "angle bracket", _bracket(), 0.12, 0.6, (0.78, 0.18, 0.18),
+                  level=2),
+    )
+
+
+def _mallet() -> tuple:
+    """A 150 mm wooden handle, 18 x 16 mm, ending in a 30 x 50 x 44 mm steel head."""
+    return (slab(0.0, -0.009, 0.15, 0.009, 0.016), slab(0.15, -0.025, 0.18, 0.025, 0.044))
+
+
+def _bracket() -> tuple:
+    """An aluminium angle: a 110 x 45 x 8 mm plate with a 6 mm flange 45 mm tall at one end."""
+    return (slab(0.0, -0.0225, 0.11, 0.0225, 0.008),
+            box(0.003, 0.0225, 0.0225, (0.003, 0.0, 0.0225)))
+
+
+def level3() -> tuple[ObjectSpec, ...]:
+    """Seven irregular meshes in teal: four from pybullet's random set, three hand-made."""
+    teals = ((0.10, 0.70, 0.70), (0.15, 0.65, 0.65), (0.05, 0.75, 0.70), (0.10, 0.60, 0.60))
+    randoms = []
+    for n, index in enumerate(random_set.benchmark_indices()):
+        mesh = random_set.scaled_mesh(index)
+        assert mesh is not None
+        mass = random_set.DENSITY_KG_M3 * mesh.geometry().volume_m3
+        randoms.append(make_mesh_spec(f"l3_random_{index:03d}", f"random object {index:03d}",
+                                      mesh, mass, 0.6, teals[n % len(teals)], level=3))
+    return tuple(randoms) + (
+        make_mesh_spec("l3_hook", "J hook", handmade.mesh("hook"), 0.09, 0.5,
+                       (0.20, 0.55, 0.55), level=3),
+        make_mesh_spec("l3_curved_handle", "curved tapered handle",
+                       handmade.mesh("curved_handle"), 0.05, 0.6, (0.10, 0.80, 0.75), level=3),
+        make_mesh_spec("l3_slanted_block", "block with a slanted top",
+                       handmade.mesh("slanted_block"), 0.04, 0.6, (0.05, 0.65, 0.75), level=3),
+    )
 
 
 def _wedge() -> tuple[Part, ...]:
@@ -91,8 +126,9 @@ def _irregular() -> tuple[Part, ...]:
             sphere(0.011, (-0.004, 0.008, 0.03)))
 
 
-def level3() -> tuple[ObjectSpec, ...]:
-    """Seven hard objects in teal."""
+def hard_cases() -> tuple[ObjectSpec, ...]:
+    """Seven hard objects in teal: thin, tiny, heavy, slippery and a tilted compound. The
+    benchmark's level 3 before it held meshes; kept for missions and tests (``HARD_CASES``)."""
     return (
         make_spec("l3_thin_rod", "thin long rod", (cylinder_x(0.004, 0.20, ORIGIN),), 0.027, 0.4,
                   (0.10, 0.70, 0.70), level=3),

@@ -3,32 +3,37 @@
 * ``MACHINE_SHOP``: 40 everyday workshop objects, 8 in each of the five ``CLASSES``, built in
   ``machine_shop``.
 * ``BENCHMARK``: 25 graded test objects, built in ``benchmark``. Level 1 is basic shapes, level 2
-  adversarial contours, level 3 hard cases (thin, tiny, heavy, slippery, irregular).
+  adversarial shapes, level 3 irregular meshes.
+* ``HARD_CASES``: seven hard objects (thin, tiny, heavy, slippery), the benchmark's former level
+  3, for missions and tests.
 
-Every object fits a parallel-jaw gripper with a 135 mm opening across some horizontal direction
-and weighs at most 1.2 kg. The object types, their geometry and ``spawn`` (which builds an object
-in pybullet) live in ``shapes``; ``CLASSES``, ``ObjectSpec``, ``Part`` and ``spawn`` are
-re-exported here.
+Every object weighs at most 1.2 kg and has a grasp for a parallel-jaw gripper with a 135 mm throw:
+most fit between the jaws across some horizontal direction; a few adversarial ones (the ring, the
+horseshoe) are wider every way and can be gripped only by their wall. The object types, their
+geometry and ``spawn`` (which builds an object in pybullet) live in ``shapes``; ``CLASSES``,
+``ObjectSpec``, ``Part`` and ``spawn`` are re-exported here.
 """
 
 import difflib
 
-from .benchmark import level1, level2, level3
+from .benchmark import hard_cases, level1, level2, level3
 from .machine_shop import boxes, prints, scrap, tools, tubes
 from .shapes import CLASSES, ObjectSpec, Part, spawn
 
-__all__ = ["BENCHMARK", "CLASSES", "MACHINE_SHOP", "ObjectSpec", "Part", "by_id", "spawn"]
+__all__ = ["BENCHMARK", "CLASSES", "HARD_CASES", "MACHINE_SHOP", "ObjectSpec", "Part", "by_id",
+           "spawn"]
 
 MACHINE_SHOP: tuple[ObjectSpec, ...] = tools() + tubes() + boxes() + prints() + scrap()
 BENCHMARK: tuple[ObjectSpec, ...] = level1() + level2() + level3()
-_ALL = MACHINE_SHOP + BENCHMARK
+HARD_CASES: tuple[ObjectSpec, ...] = hard_cases()
+_ALL = MACHINE_SHOP + BENCHMARK + HARD_CASES
 
 
 # -- access ----------------------------------------------------------------------------------
 
 
 def by_id(object_id: str) -> ObjectSpec:
-    """Return the machine-shop or benchmark object called ``object_id``.
+    """Return the machine-shop, benchmark or hard-case object called ``object_id``.
 
     Raises KeyError, naming the closest ids, when there is none.
     """

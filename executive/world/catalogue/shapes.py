@@ -1,11 +1,12 @@
 """The building blocks of the object catalogue: part and object types, geometry, and spawning.
 
-Every object is a rigid union of primitive parts (boxes, cylinders, spheres), so no mesh files
-are needed. This module holds the ``Part`` and ``ObjectSpec`` data types, the geometry they need
-(rotation, bounds, volume, centroid), the part builders the catalogue is written with (``box``,
-``cylinder``, ``hex_prism_x``, ``ring_z``, ``slab``, ...), ``make_spec`` to assemble an object
-centred on its centroid, and ``spawn`` to build one as a pybullet body. The objects themselves
-are in ``objects`` (with ``machine_shop`` and ``benchmark``).
+Most objects are a rigid union of primitive parts (boxes, cylinders, spheres); the irregular and
+adversarial benchmark objects are triangle meshes (``meshes.Mesh``). This module holds the ``Part``
+and ``ObjectSpec`` data types, the geometry they need (rotation, bounds, volume, centroid), the part
+builders the catalogue is written with (``box``, ``cylinder``, ``hex_prism_x``, ``ring_z``,
+``slab``, ...), ``make_spec`` to assemble an object centred on its centroid, and ``spawn`` to build
+one as a pybullet body. The objects themselves are in ``objects`` (with ``machine_shop`` and
+``benchmark``).
 
 Object frame: z up, the object in its natural resting pose (flat things lie flat), the origin at
 the centroid of the parts (uniform density, so also the nominal centre of mass). All lengths are
@@ -16,9 +17,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import pybullet as p
+from scipy.spatial.transform import Rotation
 
 from ...robot.site import CLASSES
+from .meshes import Mesh
 
 SHAPES = ("box", "cylinder", "sphere")
 MAX_PARTS = 16
@@ -66,7 +70,9 @@ class ObjectSpec:
     """What an object is, what it is made of and how it behaves physically.
 
     Machine-shop objects have ``cls`` (one of ``CLASSES``) and no ``level``; benchmark objects
-    have ``level`` (1, 2 or 3) and no ``cls``.
+    have ``level`` (1, 2 or 3) and no ``cls``. An object is either ``parts`` or a ``mesh``
+    (then ``parts`` is empty). ``com_offset`` is where the centre of mass lies from the
+    centroid, for an object whose density is not uniform (a mallet's steel head).
     """
 
     id: str
@@ -77,6 +83,8 @@ class ObjectSpec:
     mass_kg: float
     friction: float
     rgba: tuple[float, float, float, float]
+    mesh: Mesh | None = None
+    com_offset: tuple[float, float, float] = ORIGIN
 
     def __post_init__(self) -> None:
         if (self.cls is None) == (self.level is None):
@@ -85,7 +93,10 @@ class ObjectSpec:
             raise ValueError(f"{self.id}: unknown class {self.cls!r}; expected one of {CLASSES}")
         if self.level is not None and self.level not in (1, 2, 3):
             raise ValueError(f"{self.id}: level must be 1, 2 or 3, got {self.level}")
-        if not 1 <= len(self.parts) <= MAX_PARTS:
+        if self.mesh is not None:
+            if self.parts:
+                raise ValueError(f"{self.id}: a mesh object has no parts")
+        elif not 1 <= len(self.parts) <= MAX_PARTS:
             raise ValueError(f"{self.id}: needs 1 to {MAX_PARTS} parts, got {len(self.parts)}")
         if self.mass_kg <= 0 or self.friction < 0:
             raise ValueError(f"{self.id}: mass must be positive and friction non-negative")
@@ -97,10 +108,23 @@ class ObjectSpec:
 
         Rotated boxes and spheres are bounded exactly; a cylinder is bounded by the box of its
         rotated local bounds, which is exact for axis-aligned and horizontal cylinders and
-        matches what pybullet's getAABB reports.
+        matches what pybullet's getAABB reports. A mesh is bounded by its surface's vertices.
         """
-        lo, hi = _bounds(self.parts)
+        lo, hi = self.bounds()
         return (hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2])
+
+    def bounds(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Return the (min, max) corners of the object's bounding box in the object frame."""
+        if self.mesh is not None:
+            geometry = self.mesh.geometry()
+            return tuple(geometry.lo.tolist()), tuple(geometry.hi.tolist())
+        return _bounds(self.parts)
+
+    def volume_m3(self) -> float:
+        """Return the object's volume (parts' or convex pieces' overlaps counted twice)."""
+        if self.mesh is not None:
+            return self.mesh.geometry().volume_m3
+        return sum(volume(part) for part in self.parts)
 
     @property
     def min_width_m(self) -> float:
@@ -258,10 +282,32 @@ def lidded_box(lx: float, ly: float, lz: float, lid: float) -> tuple[Part, ...]:
 
 def make_spec(object_id: str, name: str, parts: Sequence[Part], mass_kg: float,
               friction: float, rgba: Sequence[float], cls: str | None = None,
-              level: int | None = None) -> ObjectSpec:
-    """Return an ObjectSpec whose parts are centred on their centroid; ``rgba`` may omit alpha."""
+              level: int | None = None, densities: Sequence[float] | None = None
+              ) -> ObjectSpec:
+    """Return an ObjectSpec whose parts are centred on their centroid; ``rgba`` may omit alpha.
+
+    ``densities`` (one relative density per part) put the centre of mass where those
+    densities do, away from the centroid; without them the density is uniform.
+    """
     colour = tuple(rgba) + (1.0,) * (4 - len(rgba))
-    return ObjectSpec(object_id, name, cls, level, _centred(parts), mass_kg, friction, colour)
+    centred = _centred(parts)
+    com = ORIGIN
+    if densities is not None:
+        if len(densities) != len(parts) or min(densities) <= 0:
+            raise ValueError(f"{object_id}: one positive density per part is needed")
+        weights = [d * volume(q) for d, q in zip(densities, centred, strict=True)]
+        com = tuple(sum(w * q.pos[i] for w, q in zip(weights, centred, strict=True))
+                    / sum(weights) for i in range(3))
+    return ObjectSpec(object_id, name, cls, level, centred, mass_kg, friction, colour,
+                      com_offset=com)
+
+
+def make_mesh_spec(object_id: str, name: str, mesh: Mesh, mass_kg: float, friction: float,
+                   rgba: Sequence[float], cls: str | None = None,
+                   level: int | None = None) -> ObjectSpec:
+    """Return an ObjectSpec of a triangle mesh; ``rgba`` may omit alpha."""
+    colour = tuple(rgba) + (1.0,) * (4 - len(rgba))
+    return ObjectSpec(object_id, name, cls, level, (), mass_kg, friction, colour, mesh=mesh)
 
 
 # -- spawning --------------------------------------------------------------------------------
@@ -274,10 +320,11 @@ def spawn(client: int, spec: ObjectSpec, position: Sequence[float], yaw: float =
 
     The object frame goes to (position[0], position[1]) turned by ``yaw`` about z, raised so that
     the lowest point of the object is at height position[2]. ``mass_kg`` and ``friction``
-    override the catalogue values; ``com_offset`` moves the centre of mass from the centroid (in
-    the object frame). pybullet reports a body's pose at its centre of mass, so with a non-zero
-    offset getBasePositionAndOrientation is that offset (rotated) away from the object frame.
-    The friction given is the body's lateral coefficient; pybullet multiplies it by the floor's.
+    override the catalogue values; ``com_offset`` moves the centre of mass further from where
+    the spec puts it (its own ``com_offset`` from the centroid, in the object frame). pybullet
+    reports a body's pose at its centre of mass, so with a non-zero offset
+    getBasePositionAndOrientation is that offset (rotated) away from the object frame. The
+    friction given is the body's lateral coefficient; pybullet multiplies it by the floor's.
 
     Raises ValueError for a position or com_offset that is not three numbers, a non-positive
     mass or a negative friction, and pybullet.error when ``client`` is not connected.
@@ -289,6 +336,26 @@ def spawn(client: int, spec: ObjectSpec, position: Sequence[float], yaw: float =
     mu = spec.friction if friction is None else friction
     if mass <= 0 or mu < 0:
         raise ValueError(f"mass must be positive and friction non-negative, got {mass}, {mu}")
+    if spec.mesh is not None:
+        collision, visual, centroid = _mesh_shapes(client, spec)
+    else:
+        collision, visual = _part_shapes(client, spec)
+        centroid = _centroid(spec.parts)
+    lowest = spec.bounds()[0][2]
+    offset = [a + b for a, b in zip(spec.com_offset, com_offset, strict=True)]
+    com = [c + o for c, o in zip(centroid, offset, strict=True)]
+    body = p.createMultiBody(
+        baseMass=mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+        basePosition=[position[0], position[1], position[2] - lowest],
+        baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
+        baseInertialFramePosition=com, physicsClientId=client)
+    p.changeDynamics(body, -1, lateralFriction=mu, spinningFriction=SPINNING_FRICTION,
+                     rollingFriction=ROLLING_FRICTION, physicsClientId=client)
+    return body
+
+
+def _part_shapes(client: int, spec: ObjectSpec) -> tuple[int, int]:
+    """Return the collision and visual shape ids of a compound of primitive parts."""
     shapes = [{"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}[q.shape]
               for q in spec.parts]
     geometry = {
@@ -305,14 +372,29 @@ def spawn(client: int, spec: ObjectSpec, position: Sequence[float], yaw: float =
     visual = p.createVisualShapeArray(
         **geometry, rgbaColors=[list(spec.rgba)] * len(shapes), visualFramePositions=positions,
         visualFrameOrientations=orientations, physicsClientId=client)
-    lowest = _bounds(spec.parts)[0][2]
-    com = [c + o for c, o in zip(_centroid(spec.parts), com_offset, strict=True)]
-    body = p.createMultiBody(
-        baseMass=mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
-        basePosition=[position[0], position[1], position[2] - lowest],
-        baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
-        baseInertialFramePosition=com, physicsClientId=client)
-    p.changeDynamics(body, -1, lateralFriction=mu, spinningFriction=SPINNING_FRICTION,
-                     rollingFriction=ROLLING_FRICTION, physicsClientId=client)
-    return body
+    return collision, visual
+
+
+def _mesh_shapes(client: int, spec: ObjectSpec) -> tuple[int, int, tuple[float, ...]]:
+    """Return the collision and visual shape ids of a mesh object, turned onto its resting
+    face and centred on its centroid, and the centroid in the body frame (the origin)."""
+    mesh = spec.mesh
+    assert mesh is not None
+    geometry = mesh.geometry()
+    rotation = geometry.rotation
+    quaternion = _quaternion(rotation)
+    frame = (-geometry.centroid).tolist()
+    scale = [mesh.scale] * 3
+    collision = p.createCollisionShape(
+        p.GEOM_MESH, fileName=mesh.collision, meshScale=scale, collisionFramePosition=frame,
+        collisionFrameOrientation=quaternion, physicsClientId=client)
+    visual = p.createVisualShape(
+        p.GEOM_MESH, fileName=mesh.visual, meshScale=scale, rgbaColor=list(spec.rgba),
+        visualFramePosition=frame, visualFrameOrientation=quaternion, physicsClientId=client)
+    return collision, visual, ORIGIN
+
+
+def _quaternion(rotation: np.ndarray) -> list[float]:
+    """Return pybullet's (x, y, z, w) quaternion of a 3 x 3 rotation matrix."""
+    return Rotation.from_matrix(rotation).as_quat().tolist()
 

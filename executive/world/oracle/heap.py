@@ -1,8 +1,10 @@
 """Heaps for grasp data: objects dropped on a bare floor, seen by free virtual cameras.
 
 A heap is its own pybullet client with no robot in it (a robot's meshes slow every frame). The
-objects are machine-shop objects and random compound shapes; the benchmark set is never used, so
-that the grasp experiment tests objects the network has not seen.
+objects are machine-shop objects, random compound shapes, random adversarial shapes (arcs,
+hooks, handles, mallets, brackets: ``training_shapes``) and meshes from pybullet's random set
+that the benchmark does not use. The benchmark set is never used, so that the grasp experiment
+tests objects the network has not seen.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from ..catalogue.objects import MACHINE_SHOP
 from ..catalogue.shapes import ObjectSpec, Part, box, cylinder, make_spec, spawn, sphere
 from ..layout import build_floor
 from ..reality import Reality
+from .training_shapes import random_adversarial, random_irregular
 
 DROP_HEIGHT_M = 0.15
 HEAP_RADIUS_M = 0.12
@@ -47,13 +50,19 @@ def random_shape(rng: np.random.Generator, index: int) -> ObjectSpec:
 
 
 def heap_objects(count: int, rng: np.random.Generator) -> list[ObjectSpec]:
-    """Return ``count`` objects for a heap: about half machine-shop objects, half random."""
+    """Return ``count`` objects for a heap: about 40 % machine-shop objects, 25 % random
+    compounds, 20 % random adversarial shapes and 15 % meshes from the random set."""
     chosen = []
     for k in range(count):
-        if rng.random() < 0.5:
+        draw = rng.random()
+        if draw < 0.40:
             chosen.append(MACHINE_SHOP[int(rng.integers(len(MACHINE_SHOP)))])
-        else:
+        elif draw < 0.65:
             chosen.append(random_shape(rng, k))
+        elif draw < 0.85:
+            chosen.append(random_adversarial(rng, k))
+        else:
+            chosen.append(random_irregular(rng, k))
     return chosen
 
 
