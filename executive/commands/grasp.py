@@ -47,6 +47,10 @@ def cmd_train(args: argparse.Namespace) -> int:
     data = args.data if not Path(args.data).is_absolute() else "DATA"
     model.info["command"] = (f"executive grasp train --data {data} --policy {args.policy} "
                              f"--epochs {args.epochs} --seed {args.seed}")
+    made = model.info.get("data", {})
+    model.info["data_command"] = (f"executive grasp dataset --policy {made.get('policy')} "
+                                  f"--scenes {made.get('scenes')} --seed {made.get('seed')} "
+                                  f"--out {data}")
     model.save(out)
     print(json.dumps({"out": str(out), **model.info}, indent=2))
     return 0
