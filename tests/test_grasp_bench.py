@@ -1,5 +1,6 @@
 """The grasp experiment's protocol on one object, for each policy."""
 
+import numpy as np
 import pytest
 
 from executive.experiments.grasp_bench import GraspTrial, run_trial, trial_seed
@@ -21,32 +22,55 @@ def test_trial_seed_is_shared_by_the_policies_and_distinct_per_attempt():
     assert len(seeds) == 125
 
 
-def test_the_seeded_bench_lifts_both_objects_and_summarises_its_own_trials(capsys):
+def test_the_seeded_bench_lifts_the_cube_and_plans_nothing_on_the_ring(capsys):
     import json
 
     import numpy as np
 
     from executive.cli import main
 
-    assert main(["bench", "grasp", "--policies", "pca", "--attempts", "1", "--objects", "0,18",
-                 "--workers", "1", "--json", "--trials"]) == 0
+    assert main(["bench", "grasp", "--policies", "pca", "--attempts", "1", "--objects", "0,14",
+                 "--workers", "1", "--json", "--per-trial"]) == 0
     result = json.loads(capsys.readouterr().out)
     row, trials = result["policies"]["pca"], result["trials"]
-    # Seed 0 repeats bit for bit: PCA lifts the cube (gripped 25 mm below its 50 mm top) and
-    # the 8 mm rod (from the floor, 3 mm above its top).
+    # Seed 0 repeats bit for bit: PCA lifts the cube (gripped 25 mm below its 50 mm top); the
+    # 150 mm ring is wider than the jaws' throw every way, so a centroid grasp has no room.
     assert [(t["object"], t["result"]) for t in trials] == [("l1_cube", "success"),
-                                                            ("l3_thin_rod", "success")]
-    below_top_mm = [-1e3 * t["grasp_above_top_m"] for t in trials]
-    assert below_top_mm == pytest.approx([25.11, -3.00], abs=0.05)
-    assert (row["L1"], row["L3"], row["overall"]) == (1.0, 1.0, 1.0)
-    assert "L2" not in row  # no level-2 object was tried
-    assert row["failures"] == {}
-    assert row["successes_per_object"] == {"l1_cube": 1, "l3_thin_rod": 1}
-    # The summary's figures are its trials': two plans a trial (first view, close view).
+                                                            ("l2_ring", "plan.no_grasp")]
+    assert -1e3 * trials[0]["grasp_above_top_m"] == pytest.approx(25.11, abs=0.05)
+    assert "grasp" not in trials[1]
+    assert (row["L1"], row["L2"], row["overall"]) == (1.0, 0.0, 0.5)
+    assert "L3" not in row  # no level-3 object was tried
+    assert row["failures"] == {"plan.no_grasp": 1}
+    assert row["successes_per_object"] == {"l1_cube": 1, "l2_ring": 0}
+    assert row["failures_per_object"] == {"l2_ring": {"plan.no_grasp": 1}}
+    # The summary's figures are its trials': the cube planned twice (first view, close view),
+    # the ring once.
     times = [ms for t in trials for ms in t["plan_ms"]]
-    assert len(times) == 4
+    assert [len(t["plan_ms"]) for t in trials] == [2, 1]
     assert row["plan_ms_p50"] == pytest.approx(np.median(times))
-    assert row["grasp_below_top_mm_p50"] == pytest.approx(np.median(below_top_mm))
+    assert row["grasp_below_top_mm_p50"] == pytest.approx(25.11, abs=0.05)
+
+
+def test_the_bench_draws_each_object_with_the_grasps_chosen_first(tmp_path, capsys):
+    import cv2
+
+    from executive.cli import main
+    from executive.experiments.grasp_picture import TILE
+
+    out = tmp_path / "pictures" / "grasps.png"
+    assert main(["bench", "grasp", "--policies", "pca,dexnet_mm", "--attempts", "1",
+                 "--objects", "16", "--workers", "1", "--picture", str(out)]) == 0
+    image = cv2.imread(str(out))
+    # One banner for level 2, then one row: the mallet under each policy's first grasp.
+    assert image.shape[1] == 2 * TILE.width
+    tiles = image[-TILE.height:]
+    floor = np.median(tiles.reshape(-1, 3), axis=0)
+    red = (tiles[..., 2] > 150) & (tiles[..., 1] < 90) & (tiles[..., 0] < 90)
+    assert red[:, :TILE.width].sum() > 500 and red[:, TILE.width:].sum() > 500  # the mallet
+    green = (tiles[..., 1] > 150) & (tiles[..., 0] < 100) & (tiles[..., 2] < 100)
+    assert green[:, TILE.width:].sum() > 50  # Dex-Net MM's grasp held: drawn green
+    assert floor.tolist() != [255, 255, 255]
 
 
 def test_the_bench_table_puts_the_papers_figure_beside_each_rate(monkeypatch, capsys):
@@ -55,7 +79,7 @@ def test_the_bench_table_puts_the_papers_figure_beside_each_rate(monkeypatch, ca
     from executive.cli import main
 
     script = {("l1_cube", 0): "success", ("l1_cube", 1): "grasp.miss",
-              ("l3_thin_rod", 0): "success", ("l3_thin_rod", 1): "success"}
+              ("l3_random_000", 0): "success", ("l3_random_000", 1): "success"}
 
     def scripted(run, trials, workers, progress=None):
         outcomes = []

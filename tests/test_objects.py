@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pybullet as p
 import pytest
 
@@ -15,19 +16,13 @@ from executive.world.catalogue.objects import (
     spawn,
 )
 from executive.world.catalogue.shapes import MAX_PARTS
+from executive.world.oracle.grasp_truth import judge
+from executive.world.oracle.heap import Heap
 
 ALL = MACHINE_SHOP + BENCHMARK
 GRIPPER_OPENING_M = 0.135
 PAYLOAD_KG = 1.2
 TIME_STEP_S = 1 / 240
-
-
-def _volume(part: Part) -> float:
-    if part.shape == "box":
-        return 8 * math.prod(part.size)
-    if part.shape == "cylinder":
-        return math.pi * part.size[0] ** 2 * part.size[1]
-    return 4 / 3 * math.pi * part.size[0] ** 3
 
 
 @pytest.fixture
@@ -65,18 +60,44 @@ def test_ids_are_unique_and_found():
     assert all(by_id(i) is s for i, s in zip(ids, ALL, strict=True))
 
 
+WALL_GRIPPED = ("l2_ring", "l2_horseshoe")
+"""Wider every way than the throw less a 10 mm margin: only their wall can be gripped."""
+
+
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.id)
 def test_within_gripper_throw_and_payload(spec: ObjectSpec):
     _, _, height = spec.size_m()
-    assert spec.min_width_m < 0.12 < GRIPPER_OPENING_M
+    if spec.id in WALL_GRIPPED:
+        assert spec.min_width_m > GRIPPER_OPENING_M - 0.01  # no room to close the jaws about
+    else:
+        assert spec.min_width_m < 0.12 < GRIPPER_OPENING_M
     assert 0 < spec.mass_kg <= PAYLOAD_KG
     assert height >= (0.003 if spec.level == 3 else 0.008)
     assert len(spec.parts) <= MAX_PARTS
 
 
+@pytest.mark.parametrize("object_id", WALL_GRIPPED)
+def test_objects_wider_than_the_throw_have_a_grasp_across_their_wall(object_id):
+    # Grasps on a 5 mm grid over the footprint, eight jaw directions, judged by the ray casts
+    # that label the training data: some hold (across the wall, a finger inside).
+    spec = by_id(object_id)
+    with Heap([spec], np.random.default_rng(0), settle_s=0.2,
+              placements=[(0.0, 0.0, 0.0)]) as heap:
+        (body,) = heap.bodies
+        lo, hi = spec.bounds()
+        xs, ys = np.meshgrid(np.arange(lo[0], hi[0], 0.005), np.arange(lo[1], hi[1], 0.005))
+        grasps = [(x, y, 0.6 * spec.size_m()[2], t) for x, y in zip(xs.ravel(), ys.ravel(),
+                                                                    strict=True)
+                  for t in np.linspace(0, np.pi, 8, endpoint=False)]
+        com = {body: heap.position(body)}
+        mass = {body: heap.mass(body)}
+        held = judge(heap, np.array(grasps), com, mass).success
+    assert held.sum() >= 10
+
+
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.id)
 def test_mass_fits_size_and_material(spec: ObjectSpec):
-    density = spec.mass_kg / sum(_volume(q) for q in spec.parts)
+    density = spec.mass_kg / spec.volume_m3()
     assert 30 <= density <= 9000, density  # from foam sponge to solid steel
     assert 0.2 <= spec.friction <= 1.2
 
@@ -120,8 +141,15 @@ def test_size_accounts_for_rotation():
 def test_spawned_object_matches_its_size_and_rests_on_the_floor(client: int, spec: ObjectSpec):
     body = spawn(client, spec, (0.3, -0.2, 0.0))
     lo, hi = p.getAABB(body, physicsClientId=client)
-    assert [h - lw for lw, h in zip(lo, hi, strict=True)] == pytest.approx(spec.size_m(), abs=3e-3)
-    assert lo[2] == pytest.approx(0.0, abs=1e-3)
+    extents = [h - lw for lw, h in zip(lo, hi, strict=True)]
+    if spec.mesh is None:
+        assert extents == pytest.approx(spec.size_m(), abs=3e-3)
+        assert lo[2] == pytest.approx(0.0, abs=1e-3)
+    else:
+        # Convex pieces carry pybullet's collision margin (about 1 mm outside the surface),
+        # and a turned piece's box is looser than the piece.
+        assert all(0 < e - s < 0.012 for e, s in zip(extents, spec.size_m(), strict=True))
+        assert lo[2] < 0 < lo[2] + 0.006
     start = p.getBasePositionAndOrientation(body, physicsClientId=client)[0]
     for _ in range(round(1 / TIME_STEP_S)):
         p.stepSimulation(physicsClientId=client)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
@@ -86,8 +87,17 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     except ModelFileError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    if args.picture:
+        from ..experiments.grasp_picture import grasp_picture
+
+        try:
+            grasp_picture(result["trials"], names, Path(args.picture))
+        except ValueError as err:
+            print(f"error: --picture: {err}", file=sys.stderr)
+            return 2
+        print(f"wrote {args.picture}", file=sys.stderr)
     if args.json:
-        if not args.trials:
+        if not args.per_trial:
             result.pop("trials")
         print(json.dumps(result, indent=2))
         return 0
@@ -134,5 +144,8 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     grasp.add_argument("--objects", type=index_list, default=None,
                        help="benchmark indices, e.g. 0,12,20")
     grasp.add_argument("--json", action="store_true")
-    grasp.add_argument("--trials", action="store_true", help="with --json: every trial too")
+    grasp.add_argument("--per-trial", action="store_true",
+                       help="with --json: every trial too, each with its object's outcome")
+    grasp.add_argument("--picture", metavar="FILE.png", default=None,
+                       help="draw every object with the grasp each policy chose first")
     grasp.set_defaults(handler=cmd_bench_grasp)

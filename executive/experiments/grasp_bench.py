@@ -85,8 +85,9 @@ def run_trial(trial: GraspTrial) -> dict:
     planner = TimedPlanner(trial.policy.planner(seed=trial.seed))
     classifier = AppearanceClassifier.load()
     with World(seed=trial.seed, reality=reality) as world:
-        body = world.add_object(spec, rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M),
-                                float(rng.uniform(-np.pi, np.pi)))
+        place = (rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M), rng.uniform(-np.pi, np.pi))
+        outcome["place"] = [float(v) for v in place]
+        body = world.add_object(spec, *outcome["place"])
         world.settle(0.5)
         lo, hi = world.truth.object_aabb(body)
         robot = SimulatedRobot(world)
@@ -134,6 +135,10 @@ def grasp_bench(policies: Sequence[PolicySpec], attempts: int = 5, seed: int = 0
         times = [t for r in mine for t in r["plan_ms"]]
         failures = Counter(r["result"] for r in mine if r["result"] != "success")
         per_object = Counter(r["object"] for r in mine if r["result"] == "success")
+        failed = {}
+        for r in mine:
+            if r["result"] != "success":
+                failed.setdefault(r["object"], Counter())[r["result"]] += 1
         below_top = [-1e3 * r["grasp_above_top_m"] for r in mine if "grasp" in r]
         summary["policies"][policy.name] = {
             **rates, "overall": float(np.mean([r["result"] == "success" for r in mine])),
@@ -143,5 +148,6 @@ def grasp_bench(policies: Sequence[PolicySpec], attempts: int = 5, seed: int = 0
             "failures": dict(failures),
             "successes_per_object": {r["object"]: per_object.get(r["object"], 0)
                                      for r in mine},
+            "failures_per_object": {o: dict(kinds) for o, kinds in failed.items()},
         }
     return summary

@@ -136,6 +136,10 @@ class Heap:
         on_object = np.isin(frame.segmentation, self.bodies)
         return reality.depth(frame.depth_m, k), on_object
 
+    def picture(self, T_world_camera: np.ndarray, k: Intrinsics) -> np.ndarray:
+        """Return the RGB image (H, W, 3) a perfect camera sees from ``T_world_camera``."""
+        return render(self._client, k, T_world_camera, 0.0).rgb
+
     def close(self) -> None:
         """Disconnect the heap's client."""
         if p.isConnected(self._client):
