@@ -62,7 +62,7 @@ class Case:
 def cases() -> list[Case]:
     """Return every guarded case, the long ones first so that the jobs finish together."""
     found = [Case("bench_grasp", ("bench", "grasp", "--policies", "dexnet_mm,dexnet4,pca",
-                                  "--attempts", "5", "--workers", "1", "--json", "--trials"),
+                                  "--attempts", "5", "--workers", "1", "--json", "--per-trial"),
                   "bench")]
     missions = {"pca_cylinder": "missions/machine_shop.yaml",
                 "dexnet_mm": "guard/missions/machine_shop_dexnet_mm.yaml",

@@ -100,3 +100,24 @@ def test_the_bench_table_puts_the_papers_figure_beside_each_rate(monkeypatch, ca
     # Ours, with Fig. 6's PCA figure for the level in brackets; no level-2 object, no figure.
     assert cells == ["pca", "50% (87.5)", "-", "100% (48.6)", "75%", "3", "4", "6",
                      "grasp.miss 1"]
+
+
+def test_planning_is_timed_alone_on_the_close_up_frame_of_each_object(capsys):
+    import json
+
+    from executive.cli import main
+
+    assert main(["bench", "plan", "--policies", "dexnet_mm", "--objects", "0", "--repeats",
+                 "2", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["frames"] == 1 and result["skipped"] == []
+    row = result["policies"]["dexnet_mm"]
+    assert 0 < row["plan_ms_p50"] <= row["plan_ms_p95"] < 10_000
+
+
+def test_bench_plan_names_every_bad_argument_at_once(capsys):
+    from executive.cli import main
+
+    assert main(["bench", "plan", "--policies", "nope", "--objects", "99"]) == 2
+    err = capsys.readouterr().err
+    assert "--policies: unknown nope" in err and "--objects: no benchmark object 99" in err

@@ -119,6 +119,46 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_plan(args: argparse.Namespace) -> int:
+    """Time grasp planning alone on the grasp experiment's close-up frames; print p50 / p95."""
+    from ..experiments.plan_speed import plan_speed
+    from ..skills.classify import ModelFileError
+    from ..skills.grasping.policies import POLICIES
+    from ..world.catalogue.objects import BENCHMARK
+
+    names = [p.strip() for p in args.policies.split(",") if p.strip()]
+    unknown = [p for p in names if p not in POLICIES]
+    beyond = [o for o in args.objects or [] if o >= len(BENCHMARK)]
+    problems = ([f"--policies: unknown {', '.join(unknown)}; expected some of "
+                 f"{', '.join(POLICIES)}"] if unknown or not names else [])
+    problems += ([f"--objects: no benchmark object {', '.join(map(str, beyond))}; the indices "
+                  f"run from 0 to {len(BENCHMARK) - 1}"] if beyond else [])
+    for problem in problems:
+        print(f"error: {problem}", file=sys.stderr)
+    if problems:
+        return 2
+    objects = args.objects if args.objects is not None else list(range(len(BENCHMARK)))
+    try:
+        result = plan_speed([POLICIES[p] for p in names], objects, args.repeats, args.seed)
+    except ModelFileError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    table = Table(title=f"Planning alone on {result['frames']} close-up frames, "
+                  f"{args.repeats} plans each")
+    for column in ("policy", "p50 ms", "p95 ms"):
+        table.add_column(column, justify="right")
+    for policy, row in result["policies"].items():
+        table.add_row(policy, *(f"{row[k]:.0f}" if row[k] is not None else "-"
+                                for k in ("plan_ms_p50", "plan_ms_p95")))
+    Console().print(table)
+    for skipped in result["skipped"]:
+        print(f"no close-up of {skipped['object']}: {skipped['why']}", file=sys.stderr)
+    return 0
+
+
 def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``bench`` and its subcommands to the top-level parser."""
     bench = commands.add_parser("bench", help="long measurements that print figures")
@@ -149,3 +189,11 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     grasp.add_argument("--picture", metavar="FILE.png", default=None,
                        help="draw every object with the grasp each policy chose first")
     grasp.set_defaults(handler=cmd_bench_grasp)
+    speed = kinds.add_parser("plan", help="grasp planning alone on close-up frames")
+    speed.add_argument("--policies", default="dexnet_mm,dexnet4")
+    speed.add_argument("--objects", type=index_list, default=None,
+                       help="benchmark indices (default: all)")
+    speed.add_argument("--repeats", type=positive_int, default=3)
+    speed.add_argument("--seed", type=seed, default=0)
+    speed.add_argument("--json", action="store_true")
+    speed.set_defaults(handler=cmd_bench_plan)
