@@ -15,6 +15,7 @@ if TYPE_CHECKING:
 
 MARGIN_M = 0.12
 """Keep objects this far inside the workspace edge."""
+LARGEST_FIRST_TRIES = 8
 
 
 def choose_machine_shop(per_class: int, rng: np.random.Generator) -> list[ObjectSpec]:
@@ -35,26 +36,51 @@ def scatter(world: World, specs: Sequence[ObjectSpec], rng: np.random.Generator,
             spacing_m: float = 0.05, settle_s: float = 1.0) -> list[int]:
     """Place ``specs`` singulated at random positions and yaws on the workspace floor.
 
-    Objects keep ``spacing_m`` between their bounding circles. Returns the body ids, in the
-    order of ``specs``. Raises ValueError when they cannot all be fitted.
+    Objects keep ``spacing_m`` between their bounding circles. They are placed in the order
+    given; when that leaves no room for one, the largest are placed first instead, drawn again
+    up to ``LARGEST_FIRST_TRIES`` times (the benchmark's 25 objects need that). Returns the body
+    ids, in the order of ``specs``. Raises ValueError when they cannot all be fitted.
     """
+    placed = _placements(specs, rng, spacing_m)
+    by_size = sorted(range(len(specs)), key=lambda i: -_radius(specs[i]))
+    for _ in range(LARGEST_FIRST_TRIES if placed is None else 0):
+        largest_first = _placements([specs[i] for i in by_size], rng, spacing_m)
+        if largest_first is not None:
+            placed = [largest_first[by_size.index(i)] for i in range(len(specs))]
+            break
+    if placed is None:
+        raise ValueError(f"no room on the workspace for {len(specs)} objects "
+                         f"{spacing_m * 1e3:.0f} mm apart")
+    bodies = [world.add_object(spec, x, y, yaw)
+              for spec, (x, y, yaw) in zip(specs, placed, strict=True)]
+    world.settle(settle_s)
+    return bodies
+
+
+def _radius(spec: ObjectSpec) -> float:
+    sx, sy, _ = spec.size_m()
+    return 0.5 * float(np.hypot(sx, sy))
+
+
+def _placements(specs: Sequence[ObjectSpec], rng: np.random.Generator,
+                spacing_m: float) -> list[tuple[float, float, float]] | None:
+    """Return an (x, y, yaw) for each spec, drawn in order, or None when one finds no room in
+    500 draws."""
     (x0, x1), (y0, y1) = workspace_bounds()
     placed: list[tuple[float, float, float]] = []
-    bodies = []
+    poses = []
     for spec in specs:
-        sx, sy, _ = spec.size_m()
-        radius = 0.5 * float(np.hypot(sx, sy))
+        radius = _radius(spec)
         for _ in range(500):
             x = rng.uniform(x0 + MARGIN_M + radius, x1 - MARGIN_M - radius)
             y = rng.uniform(y0 + MARGIN_M + radius, y1 - MARGIN_M - radius)
             if all(np.hypot(x - px, y - py) > radius + pr + spacing_m for px, py, pr in placed):
                 break
         else:
-            raise ValueError(f"no room left on the workspace for '{spec.id}'")
+            return None
         placed.append((x, y, radius))
-        bodies.append(world.add_object(spec, x, y, float(rng.uniform(-np.pi, np.pi))))
-    world.settle(settle_s)
-    return bodies
+        poses.append((x, y, float(rng.uniform(-np.pi, np.pi))))
+    return poses
 
 
 def closest_object(label: str | None, length_m: float, width_m: float,
