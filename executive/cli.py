@@ -2,7 +2,9 @@
 
 Every command prints a readable table, or JSON with ``--json``. Bad input (a mission or reality
 file with problems) prints every problem as FILE:LINE:COL: field: message, a bad trial log as
-FILE:LINE: field: message, and exits with 2.
+FILE:LINE: field: message, and exits with 2. ``executive --no-plugins COMMAND`` (or ``run`` and
+``validate`` with ``--no-plugins``, or EXECUTIVE_NO_PLUGINS=1) refuses reality files' plugin
+effects, which would import and run code.
 """
 
 from __future__ import annotations
@@ -17,11 +19,12 @@ from rich.console import Console
 from .commands.bench import add_bench_parsers
 from .commands.diagnosis import add_diagnosis_parsers
 from .commands.grasp import add_grasp_parsers
-from .commands.mission import add_mission_parsers
+from .commands.mission import add_mission_parsers, add_no_plugins_flag
 from .commands.train import add_train_parsers
 from .commands.world import add_world_parser
 from .configfile import ConfigError
 from .record.log_reader import LogError
+from .world.reality import refusing_plugins
 
 EXIT_BAD_INPUT = 2
 
@@ -29,6 +32,7 @@ EXIT_BAD_INPUT = 2
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the ``executive`` command."""
     parser = argparse.ArgumentParser(prog="executive", description=__doc__.splitlines()[0])
+    add_no_plugins_flag(parser, top=True)
     commands = parser.add_subparsers(dest="command", required=True)
     add_mission_parsers(commands)
     add_world_parser(commands)
@@ -49,7 +53,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "reality", None) is None and args.command == "world":
         args.reality = ["hsr"]
     try:
-        outcome = args.handler(args)
+        with refusing_plugins(args.no_plugins):  # here and in every worker process
+            outcome = args.handler(args)
     except (ConfigError, LogError) as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)

@@ -5,9 +5,16 @@ them in one pass: ``FILE:LINE:COL: field.path: message``.
 
 Reading is strict where plain YAML is lax: the file must be UTF-8 text; keys are plain text and
 given once; values are plain (no tags beyond the core scalar ones, no merge keys); aliases may
-not contain themselves, and the file may expand to no more than MAX_NODES values nested no
-more than MAX_DEPTH deep, so a small file cannot take the loader's time or memory. Messages
-never print a user's control characters raw (``escape``).
+not contain themselves, and may repeat no more than MAX_NODES values in all, nested no more
+than MAX_DEPTH deep, so a small file cannot take the loader's time or memory. The values
+written out are bounded apart, by MAX_VALUES, sized so that a file of MAX_BYTES listing
+object ids (a mission's ``world.ids``, the densest content a real file holds) loads in full.
+Messages never print a user's control characters raw (``escape``).
+
+Files are parsed by libyaml where PyYAML was built with it (five times as fast as PyYAML's own
+parser, which is used otherwise). Both give the same values and positions; problems differ only
+in how the parser words its reason for invalid YAML ("mapping values are not allowed here" or
+"... in this context").
 
 The argparse ``type=`` functions at the end check command-line numbers (seeds, counts, lists)
 as strictly, so a bad flag is refused before any work starts, naming the flag, with exit 2.
@@ -28,7 +35,12 @@ from pathlib import Path
 import yaml
 
 MAX_NODES = 10_000
-"""The most values (scalars, lists and mappings, aliases counted each time) a file may hold."""
+"""The most values (scalars, lists and mappings) aliases may repeat in a file, counted each time
+they are repeated: an alias bomb is refused after this much work."""
+MAX_VALUES = 150_000
+"""The most values (keys, scalars, lists and mappings) a file may write out: more than a file of
+MAX_BYTES holds unless it is junk (a mission listing ids at the shortest, ``[file_1, gear_1,
+...]``, holds 125,000), and few enough to load in about a second and 150 MB."""
 MAX_DEPTH = 64
 """The deepest a file's lists and mappings may nest."""
 MAX_BYTES = 1_000_000
@@ -42,6 +54,7 @@ _SCALAR_KINDS = {f"{_CORE}null": "null", f"{_CORE}bool": "true/false value",
                  f"{_CORE}str": "text", f"{_CORE}timestamp": "date"}
 """The scalar tags a file may hold (each resolved implicitly, or written as ``!!int`` etc.),
 with what a value of the tag is called."""
+_STR = f"{_CORE}str"
 _AS_TEXT = (f"{_CORE}merge", f"{_CORE}value")
 """Tags that plain ``<<`` and ``=`` resolve to; as values they are read as text."""
 _ESCAPED_CATEGORIES = ("Cc", "Cf", "Cs", "Co", "Zl", "Zp")
@@ -198,17 +211,47 @@ def _byte_position(data: bytes, offset: int) -> tuple[int, int]:
             len(data[start:offset].decode("utf-8", "replace")) + 1)
 
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing to compose lists and mappings nested past MAX_DEPTH
-    (which would otherwise exhaust Python's recursion)."""
+class _TooMany(yaml.YAMLError):
+    """The file writes out more than MAX_VALUES values: composing stops where it is."""
 
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
+    def __init__(self, mark: yaml.Mark) -> None:
+        super().__init__(f"the file holds more than {MAX_VALUES} values")
+        self.problem_mark = mark
+
+
+class _Composer(yaml.composer.Composer, yaml.resolver.Resolver):
+    """PyYAML's composer and resolver, refusing to compose lists and mappings nested past
+    MAX_DEPTH (which would otherwise exhaust Python's recursion) or more than MAX_VALUES
+    values; a parser mixed in gives the events."""
+
+    byte_offsets = False
+    """Whether the parser reports a bad character's position in bytes (libyaml) rather than in
+    characters."""
+
+    def __init__(self) -> None:
+        yaml.composer.Composer.__init__(self)
+        yaml.resolver.Resolver.__init__(self)
         self.depth = 0
+        self.composed = 0
+        self.resolved: dict[tuple[object, object], str] = {}
+
+    def resolve(self, kind: type, value: object, implicit: object) -> str:
+        """Return the tag of a value, as PyYAML's resolver does; a scalar's text is resolved
+        once per load, however often the file repeats it (a long list of ids)."""
+        if kind is not yaml.ScalarNode or self.yaml_path_resolvers:
+            return super().resolve(kind, value, implicit)
+        key = (value, implicit)
+        tag = self.resolved.get(key)
+        if tag is None:
+            tag = self.resolved[key] = super().resolve(kind, value, implicit)
+        return tag
 
     def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
         self.depth += 1
+        self.composed += 1
         try:
+            if self.composed > MAX_VALUES:
+                raise _TooMany(self.peek_event().start_mark)
             if self.depth > MAX_DEPTH:
                 raise yaml.composer.ComposerError(
                     None, None, f"lists and mappings are nested more than {MAX_DEPTH} deep",
@@ -218,22 +261,62 @@ class _Loader(yaml.SafeLoader):
             self.depth -= 1
 
 
+class _PyLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, _Composer):
+    """Composition from PyYAML's own (pure Python) parser."""
+
+    def __init__(self, stream: str) -> None:
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+        _Composer.__init__(self)
+
+
+_Loader: type[_Composer] = _PyLoader
+"""The loader ``loads`` uses: libyaml's parser where PyYAML has it, else PyYAML's own."""
+
+if getattr(yaml, "__with_libyaml__", False):
+    from yaml._yaml import CParser
+
+    class _CLoader(_Composer, CParser):  # type: ignore[misc]
+        """Composition from libyaml's parser (the same events, five times as fast); the
+        composing, and so the depth check, stays in Python, where recursion is checked."""
+
+        byte_offsets = True
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            _Composer.__init__(self)
+
+    _Loader = _CLoader
+
+
 def loads(text: str, name: str = "<string>") -> Node:
     """Return the root Node of YAML ``text``, reporting problems under the file ``name``.
 
     Raises ConfigError with every problem found: invalid YAML (one problem, where the parser
-    stopped), or each tag, duplicate key, key that is not text, self-containing alias, and
-    the first excess over MAX_NODES or MAX_DEPTH.
+    stopped, or where it holds more than MAX_VALUES values), or each tag, duplicate key, key
+    that is not text, self-containing alias, and the first excess over MAX_NODES (values
+    repeated by aliases) or MAX_DEPTH.
     """
     loader = None
     try:
         loader = _Loader(text)
         root = loader.get_single_node()
     except yaml.reader.ReaderError as err:
-        line, col = _char_position(text, err.position)
+        line, col = _byte_position(text.encode("utf-8", "surrogatepass"), err.position) \
+            if _Loader.byte_offsets else _char_position(text, err.position)
         code = err.character if isinstance(err.character, int) else ord(err.character)
         raise ConfigError([Problem(name, line, col, "", f"invalid YAML: character "
                                    f"U+{code:04X} is not allowed in YAML text")]) from None
+    except UnicodeEncodeError as err:  # a lone surrogate, which libyaml cannot be given
+        line, col = _char_position(text, err.start)
+        raise ConfigError([Problem(name, line, col, "", f"invalid YAML: character "
+                                   f"U+{ord(text[err.start]):04X} is not allowed in YAML "
+                                   "text")]) from None
+    except _TooMany as err:
+        mark = err.problem_mark
+        raise ConfigError([Problem(name, mark.line + 1, mark.column + 1, "",
+                                   f"{err}; is it the right file?")]) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         line, col = (mark.line + 1, mark.column + 1) if mark else (0, 0)
@@ -263,7 +346,7 @@ def _char_position(text: str, index: int) -> tuple[int, int]:
 
 
 class _TooBig(Exception):
-    """The file expands past MAX_NODES values or MAX_DEPTH levels: conversion stops."""
+    """Aliases repeat more than MAX_NODES values, or nest past MAX_DEPTH: conversion stops."""
 
 
 class _Converter:
@@ -272,7 +355,10 @@ class _Converter:
     def __init__(self, name: str) -> None:
         self.name = name
         self.problems: list[Problem] = []
-        self.count = 0
+        self.repeated = 0
+        """How many values aliases have repeated so far."""
+        self.seen: set[int] = set()
+        """The ids of the values converted once: meeting one again is an alias repeating it."""
         self.open: set[int] = set()
         """The ids of the lists and mappings being converted: an alias to one is a cycle."""
         self.constructor = yaml.SafeLoader("")
@@ -285,12 +371,16 @@ class _Converter:
                 key: yaml.Node | None = None) -> Node:
         """Return the Node of ``node`` at ``path``, nested ``depth`` deep.
 
-        Raises _TooBig (after recording the problem) past MAX_NODES or MAX_DEPTH.
+        Raises _TooBig (after recording the problem) once aliases have repeated more than
+        MAX_NODES values, or past MAX_DEPTH.
         """
-        self.count += 1
-        if self.count > MAX_NODES or depth > MAX_DEPTH:
-            self._problem(node, path, f"the file expands to more than {MAX_NODES} values"
-                          if self.count > MAX_NODES else
+        if id(node) in self.seen:
+            self.repeated += 1
+        else:
+            self.seen.add(id(node))
+        if self.repeated > MAX_NODES or depth > MAX_DEPTH:
+            self._problem(node, path, f"the file expands to more than {MAX_NODES} values "
+                          "through its aliases" if self.repeated > MAX_NODES else
                           f"values are nested more than {MAX_DEPTH} deep once aliases are "
                           "expanded")
             raise _TooBig
@@ -351,7 +441,7 @@ class _Converter:
         return str(node.value)
 
     def _scalar(self, node: yaml.ScalarNode, path: str) -> object:
-        if node.tag in _AS_TEXT:
+        if node.tag == _STR or node.tag in _AS_TEXT:  # text as written: no constructor needed
             return node.value
         kind = _SCALAR_KINDS.get(node.tag)
         if kind is None:

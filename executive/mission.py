@@ -150,22 +150,57 @@ def _world(r: _Reader, node: Node | None, base: Path) -> WorldSpec:
     levels = tuple(r.items(f.get("levels"), lambda n: int(r.number(n, 1, 1, 3, integer=True))))
     realities = tuple(r.items(f.get("reality"), lambda n: _reality(r, n, base))) \
         if "reality" in f else (str(reality_path("hsr")),)
-    ids = tuple(r.items(f.get("ids"), lambda n: _object_id(r, n)))
+    ids = tuple(r.items(f.get("ids"), _ObjectIds(r)))
     return WorldSpec(objects, int(r.number(f.get("per_class"), 2, 1, 8, integer=True)),
                      levels or (1, 2, 3), int(r.number(f.get("seed"), 0, 0, None, integer=True)),
                      realities, ids)
 
 
-def _object_id(r: _Reader, node: Node) -> str | None:
-    from .world.catalogue.objects import by_id
+MAX_SUGGESTED_IDS = 100
+"""The most distinct unknown object ids a file gets a did-you-mean for (each costs a spelling
+search of the catalogue); the others are reported without one."""
 
-    if r.text(node, None) is None:
-        return None
-    try:
-        return by_id(str(node.value)).id
-    except KeyError as err:
-        r.problems.append(node.problem(str(err).strip("'\"")))
-        return None
+
+class _ObjectIds:
+    """Reads the object ids of ``world.ids``, each distinct text looked up once, so a file
+    listing tens of thousands of ids loads in a fraction of a second."""
+
+    def __init__(self, r: _Reader) -> None:
+        self.r = r
+        self.catalogue: set[str] | None = None
+        """Every id ``by_id`` knows, looked up without its linear search (read with the first
+        id: importing the catalogue takes a while)."""
+        self.read: dict[str, str | None] = {}
+        """Each distinct text read so far: its id, or None with ``unknown`` saying why."""
+        self.unknown: dict[str, str] = {}
+
+    def __call__(self, node: Node) -> str | None:
+        """Return the catalogue id ``node`` names, or None after recording the problem: no
+        text, or no such object (with a did-you-mean for the first MAX_SUGGESTED_IDS)."""
+        text = self.r.text(node, None)
+        if text is None:
+            return None
+        if text not in self.read:
+            self.read[text] = self._look_up(text)
+        if self.read[text] is None:
+            self.r.problems.append(node.problem(self.unknown[text]))
+        return self.read[text]
+
+    def _look_up(self, text: str) -> str | None:
+        from .world.catalogue.objects import BENCHMARK, HARD_CASES, MACHINE_SHOP, by_id
+
+        if self.catalogue is None:
+            self.catalogue = {o.id for o in MACHINE_SHOP + BENCHMARK + HARD_CASES}
+        if text in self.catalogue:
+            return text
+        if len(self.unknown) >= MAX_SUGGESTED_IDS:
+            self.unknown[text] = f"no object with id {shown(text)}"
+            return None
+        try:
+            return by_id(text).id
+        except KeyError as err:
+            self.unknown[text] = str(err).strip("'\"")
+            return None
 
 
 def _reality(r: _Reader, node: Node, base: Path) -> str | None:
@@ -258,12 +293,23 @@ def load_mission(path: str | Path) -> Mission:
 def validate(paths: Iterable[str | Path]) -> list[Problem]:
     """Return every problem in every mission file and in the reality files each valid one
     names, each problem once (empty when all are valid)."""
+    return validate_missions(paths)[0]
+
+
+def validate_missions(paths: Iterable[str | Path]) -> tuple[list[Problem], list[Mission]]:
+    """Return every problem in every mission file and in the reality files each valid one
+    names, each problem once, and the missions found valid with their reality files (in the
+    order given). Never raises ConfigError: problems are returned."""
     from .world.reality import load_reality
 
     problems: list[Problem] = []
+    missions = []
     for path in paths:
         try:
-            load_reality(load_mission(path).world.reality)
+            mission = load_mission(path)
+            load_reality(mission.world.reality)
         except ConfigError as err:
             problems += [p for p in err.problems if p not in problems]
-    return problems
+        else:
+            missions.append(mission)
+    return problems, missions

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Iterable
 from dataclasses import replace
 from pathlib import Path
 
@@ -15,7 +16,8 @@ from rich.table import Table
 
 from ..configfile import ConfigError, Problem, seed
 from ..faults import parse_fault
-from ..mission import load_mission, validate
+from ..mission import load_mission, validate_missions
+from ..world.reality import load_reality, plugin_modules
 from .diagnosis import reality_files
 
 STAGE_COUNT = 9
@@ -28,13 +30,27 @@ def _problems_exit(problems: list[Problem]) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    """Check mission files without running them; exit 2 listing every problem."""
-    problems = validate(args.files)
+    """Check mission files without running them; exit 2 listing every problem. Each valid
+    file is printed ``FILE: ok``, followed by a ``plugins:`` line for each module its reality
+    files would import (plugin effects), with where they name it; nothing more when none."""
+    problems, missions = validate_missions(args.files)
     if problems:
         return _problems_exit(problems)
-    for path in args.files:
-        print(f"{path}: ok")
+    for mission in missions:
+        print(f"{mission.path}: ok")
+        for line in plugin_lines(mission.world.reality):
+            print(f"  {line}")
     return 0
+
+
+def plugin_lines(realities: Iterable[str]) -> list[str]:
+    """Return a line ``plugins: MODULE (from FILE:LINE, ...)`` for each module the reality
+    files would import, in the order first named; empty when they name built-in effects only.
+    Never fails."""
+    found: dict[str, list[str]] = {}
+    for use in plugin_modules(realities):
+        found.setdefault(use.module, []).append(str(use))
+    return [f"plugins: {module} (from {', '.join(where)})" for module, where in found.items()]
 
 
 def _inject(args: argparse.Namespace, where: str) -> tuple:
@@ -97,6 +113,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     realities = reality_files(args.reality)
     if realities:
         mission = replace(mission, world=replace(mission.world, reality=realities))
+    else:
+        load_reality(mission.world.reality)  # every problem (a refused plugin) before the run
     options = RunOptions(seed=args.seed, inject=_inject(args, args.mission),
                          log_path=args.log or mission.outputs.log,
                          rerun_path=args.rerun or mission.outputs.rerun)
@@ -176,6 +194,17 @@ def cmd_recovery(args: argparse.Namespace) -> int:
     return 0
 
 
+NO_PLUGINS_HELP = ("refuse plugin effects ('module:Class' in reality files): each is a "
+                   "located error and nothing is imported; the same as EXECUTIVE_NO_PLUGINS=1")
+
+
+def add_no_plugins_flag(parser: argparse.ArgumentParser, top: bool = False) -> None:
+    """Add ``--no-plugins`` to ``parser``. The top-level parser's (``top``) defaults to False;
+    a command's sets the same value only when given, so either place turns refusal on."""
+    parser.add_argument("--no-plugins", action="store_true", help=NO_PLUGINS_HELP,
+                        default=False if top else argparse.SUPPRESS)
+
+
 def add_mission_parsers(commands: argparse._SubParsersAction) -> None:
     """Add run, validate, tree and recovery to the top-level parser."""
     run = commands.add_parser("run", help="run a mission")
@@ -191,9 +220,12 @@ def add_mission_parsers(commands: argparse._SubParsersAction) -> None:
                      help="reality file or packaged name (repeatable): the whole reality, "
                      "replacing the mission's own list")
     run.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_no_plugins_flag(run)
     run.set_defaults(handler=cmd_run)
-    check = commands.add_parser("validate", help="check mission files without running them")
+    check = commands.add_parser("validate", help="check mission files without running them; "
+                                "list the plugin modules their reality files would import")
     check.add_argument("files", nargs="+")
+    add_no_plugins_flag(check)
     check.set_defaults(handler=cmd_validate)
     tree = commands.add_parser("tree", help="draw a mission's behaviour tree")
     tree.add_argument("mission")

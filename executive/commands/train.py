@@ -6,16 +6,16 @@ import argparse
 import json
 from pathlib import Path
 
-from ..skills.classify import CLASSIFIER_PATH
-
 
 def cmd_train_classifier(args: argparse.Namespace) -> int:
     """Fit the appearance classifier and write it; print its held-out accuracy."""
+    from ..skills.classify import CLASSIFIER_PATH  # imports torch: only when training
     from ..training.classifier import train_classifier
 
+    out = Path(args.out) if args.out else CLASSIFIER_PATH
     model, info = train_classifier(args.scenes, seed=args.seed, workers=args.workers)
-    model.save(Path(args.out))
-    print(json.dumps({"out": str(args.out), **info}, indent=2))
+    model.save(out)
+    print(json.dumps({"out": str(out), **info}, indent=2))
     return 0
 
 
@@ -27,5 +27,6 @@ def add_train_parsers(commands: argparse._SubParsersAction) -> None:
     classifier.add_argument("--scenes", type=int, default=60)
     classifier.add_argument("--seed", type=int, default=0)
     classifier.add_argument("--workers", type=int, default=2)
-    classifier.add_argument("--out", default=str(CLASSIFIER_PATH))
+    classifier.add_argument("--out", help="model file to write (default: the packaged "
+                            "executive/models/classifier.pt)")
     classifier.set_defaults(handler=cmd_train_classifier)

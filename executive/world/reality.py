@@ -7,6 +7,11 @@ A reality file lists effects by built-in name or by ``module:Class``::
         params: {sigma_center_mm: 2.0, sigma_corner_mm: 10.0}
       - type: mypackage.effects:Glare
         params: {gain: 1.3}
+
+A ``module:Class`` effect imports its module, which runs its code: a reality file from
+elsewhere is code from elsewhere. ``EXECUTIVE_NO_PLUGINS=1`` (or ``executive --no-plugins``,
+which sets it for the command and the processes it starts) refuses them, each a located
+problem, before anything is imported; ``plugin_modules`` lists what a file would import.
 """
 
 from __future__ import annotations
@@ -14,9 +19,11 @@ from __future__ import annotations
 import importlib
 import math
 import numbers
+import os
 import zlib
-from collections.abc import Iterable, Sequence
-from dataclasses import replace
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -156,11 +163,54 @@ class Reality:
 NOMINAL = Reality()
 
 
+NO_PLUGINS_ENV = "EXECUTIVE_NO_PLUGINS"
+"""The environment variable that refuses plugin effects: set to 1 (anything but empty, 0, false,
+no or off)."""
+_ALLOWING = ("", "0", "false", "no", "off")
+
+
+def plugins_refused() -> bool:
+    """Return whether plugin (``module:Class``) effects are refused now: whether
+    NO_PLUGINS_ENV is set to anything but empty, 0, false, no or off. Never fails."""
+    return os.environ.get(NO_PLUGINS_ENV, "").strip().lower() not in _ALLOWING
+
+
+@contextmanager
+def refusing_plugins(refuse: bool = True) -> Iterator[None]:
+    """Refuse plugin effects inside the ``with`` block, in this process and in every process
+    started from it (NO_PLUGINS_ENV is set to 1, then put back as it was); with ``refuse``
+    False, change nothing."""
+    if not refuse:
+        yield
+        return
+    before = os.environ.get(NO_PLUGINS_ENV)
+    os.environ[NO_PLUGINS_ENV] = "1"
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(NO_PLUGINS_ENV, None)
+        else:
+            os.environ[NO_PLUGINS_ENV] = before
+
+
+def plugin_module(type_name: str) -> str | None:
+    """Return the module an effect ``type`` would import: the ``module`` of a well-formed
+    ``module:Class``, or None for a built-in name or a malformed one (which imports nothing).
+    Never fails, never imports."""
+    module_name, colon, class_name = type_name.partition(":")
+    if not colon or not class_name.isidentifier() \
+            or not all(part.isidentifier() for part in module_name.split(".")):
+        return None
+    return module_name
+
+
 def resolve_effect(type_name: str) -> type[Effect]:
     """Return the effect class named by a built-in name or ``module:Class``.
 
     Raises LookupError saying what was not found or what is wrong: a name that is no module
-    path, a module whose import fails (any exception, a SyntaxError, even ``sys.exit``; only
+    path, a plugin while plugins are refused (``plugins_refused``; nothing is imported), a
+    module whose import fails (any exception, a SyntaxError, even ``sys.exit``; only
     KeyboardInterrupt goes through), a class that is no Effect subclass (or is Effect itself)
     or whose ``name``, ``prior`` or ``defaults`` are malformed.
     """
@@ -171,11 +221,14 @@ def resolve_effect(type_name: str) -> type[Effect]:
             raise LookupError(f"unknown effect {shown(type_name)}; {hint}built-in effects are "
                               f"{sorted(BUILTIN)}, or give 'module:Class'")
         return BUILTIN[type_name]
-    module_name, _, class_name = type_name.partition(":")
-    if not all(part.isidentifier() for part in module_name.split(".")) \
-            or not class_name.isidentifier():
+    module_name = plugin_module(type_name)
+    if module_name is None:
         raise LookupError(f"{shown(type_name)} is not a 'module:Class' name: give an absolute "
                           "module path and a class name, as in 'mypackage.effects:Glare'")
+    if plugins_refused():
+        raise LookupError(f"plugin effects are refused ({NO_PLUGINS_ENV} / --no-plugins): "
+                          f"would import module {module_name}")
+    class_name = type_name.partition(":")[2]
     module = _import(module_name)
     try:
         cls = getattr(module, class_name, None)
@@ -330,6 +383,48 @@ def load_reality(paths: str | Path | Iterable[str | Path]) -> Reality:
     if problems:
         raise ConfigError(problems)
     return Reality(effects)
+
+
+@dataclass(frozen=True)
+class PluginUse:
+    """A ``module:Class`` effect in a reality file: the module it imports, and where."""
+
+    module: str
+    type_name: str
+    file: str
+    line: int
+    column: int
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}"
+
+
+def plugin_modules(paths: str | Path | Iterable[str | Path]) -> list[PluginUse]:
+    """Return the plugin effects that the reality files ``paths`` name, in file order: each
+    module that loading them would import (built-in effects import nothing), with where.
+
+    Imports nothing and never fails: a file that cannot be read or is no valid YAML adds
+    nothing, and an entry that is malformed is passed over (``load_reality`` reports both).
+    """
+    paths = [paths] if isinstance(paths, str | Path) else list(paths)
+    uses = []
+    for path in paths:
+        try:
+            root = load(path)
+        except ConfigError:
+            continue
+        effects = root.value.get("effects") if isinstance(root.value, dict) else None
+        if effects is None or not isinstance(effects.value, list):
+            continue
+        for item in effects.value:
+            type_node = item.value.get("type") if isinstance(item.value, dict) else None
+            if type_node is None or not isinstance(type_node.value, str):
+                continue
+            module = plugin_module(type_node.value)
+            if module is not None:
+                uses.append(PluginUse(module, type_node.value, type_node.file, type_node.line,
+                                      type_node.column))
+    return uses
 
 
 REALITIES_DIR = Path(__file__).resolve().parent.parent / "realities"

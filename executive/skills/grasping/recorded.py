@@ -15,6 +15,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ...configfile import shown
 from ...robot.camera import Intrinsics, project
 from ...robot.hsr import MAX_THROW_M
 from .depth_frame import DepthFrame, fill_holes, image_grasps
@@ -43,13 +44,18 @@ class RecordedFrame:
 
 
 def parse_intrinsics(text: str, width: int, height: int) -> Intrinsics:
-    """Return intrinsics from "fx,fy,cx,cy". Raises ValueError saying what is wrong."""
+    """Return intrinsics from "fx,fy,cx,cy" for a ``width`` x ``height`` image.
+
+    Raises ValueError, its message starting ``--intrinsics:``, unless ``text`` is four finite
+    numbers with positive focal lengths and the principal point inside the image.
+    """
     try:
         fx, fy, cx, cy = (float(v) for v in text.split(","))
     except ValueError:
-        raise ValueError(f"--intrinsics: expected fx,fy,cx,cy in pixels, got '{text}'") from None
+        raise ValueError(f"--intrinsics: expected fx,fy,cx,cy in pixels, got "
+                         f"{shown(text)}") from None
     if not all(np.isfinite((fx, fy, cx, cy))):
-        raise ValueError(f"--intrinsics: expected finite numbers, got '{text}'")
+        raise ValueError(f"--intrinsics: expected finite numbers, got {shown(text)}")
     if fx <= 0 or fy <= 0:
         raise ValueError(f"--intrinsics: focal lengths must be positive, got {fx}, {fy}")
     if not (0 <= cx < width and 0 <= cy < height):
@@ -85,32 +91,75 @@ def looking_down(depth_m: np.ndarray) -> np.ndarray:
     return T
 
 
+_KINDS = {"b": "true/false", "c": "complex", "U": "text", "S": "bytes", "M": "date",
+          "m": "duration", "V": "record", "O": "Python object"}
+"""What a message calls the array kinds that are no depths (all but integers and floats)."""
+
+
+def _read_depth(path: Path, problems: list[str]) -> np.ndarray | None:
+    """Return the depth image (H x W metres, float64) in the .npy file ``path``, or None after
+    adding why it cannot be used to ``problems``: the file is no .npy of one array (empty, cut
+    short, an .npz archive, a pickle), its values are no real numbers (complex, true/false,
+    text, dates), it is not H x W or H x W x 1, no pixel has depth, some are infinite, or they
+    look like millimetres. Never raises."""
+    try:
+        # mapped, not read: a header promising more than the file holds is refused here
+        # rather than allocated, and the dtype is checked before any value is converted
+        stored = np.load(path, mmap_mode="r")
+    except EOFError:
+        problems.append(f"{path}: the file is empty, not a .npy depth image")
+        return None
+    except (OSError, ValueError, TypeError) as err:
+        problems.append(f"{path}: not a readable .npy depth image ({err})")
+        return None
+    if not isinstance(stored, np.ndarray):  # an .npz archive of named arrays
+        stored.close()
+        problems.append(f"{path}: an .npz archive, not a .npy depth image: save the depth "
+                        "array alone with numpy.save")
+        return None
+    if stored.dtype.kind not in "iuf":
+        problems.append(f"{path}: expected depths in metres as real numbers, got "
+                        f"{_KINDS.get(stored.dtype.kind, 'other')} values ({stored.dtype})")
+        return None
+    shape = stored.shape
+    if stored.ndim == 3 and shape[2] == 1:  # (H, W, 1), as some drivers save it
+        stored = stored[..., 0]
+    if stored.ndim != 2:
+        problems.append(f"{path}: expected a 2-D depth image, got shape {shape}")
+        return None
+    try:
+        with np.errstate(over="ignore"):  # a long double past float64's range: infinite
+            depth_m = np.array(stored, dtype=np.float64)
+    except MemoryError:
+        problems.append(f"{path}: the depth image ({shape[1]} x {shape[0]}) is too large to "
+                        "load")
+        return None
+    with np.errstate(over="ignore"):  # past float32's range: refused below as millimetres
+        readable = np.isfinite(depth_m) & (depth_m.astype(np.float32) > 0)  # as planning reads
+    if not readable.any():
+        problems.append(f"{path}: no pixel has depth (all 0, negative, NaN or too small to "
+                        "tell from 0)")
+    elif np.isinf(depth_m).any():
+        problems.append(f"{path}: holds infinite depths: give 0 or NaN where a pixel has no "
+                        "depth")
+    elif np.nanmax(depth_m) > MAX_DEPTH_M:
+        problems.append(f"{path}: depths up to {np.nanmax(depth_m):.6g}: give metres, not "
+                        "millimetres")
+    else:
+        return np.where(readable, depth_m, 0.0)  # every hole as 0, however it was written
+    return None
+
+
 def read_frame(depth: Path, intrinsics: str, rgb: Path | None = None,
                mask: Path | None = None, camera_pose: Path | None = None) -> RecordedFrame:
-    """Return the frame stored in the given files. Raises FrameError listing every problem
-    found, each with its file."""
+    """Return the frame stored in the given files.
+
+    Raises FrameError listing every problem found, each naming its file (or --intrinsics):
+    for any depth file and intrinsics text, never another exception
+    (``tests/test_recorded_frame_properties.py``).
+    """
     problems: list[str] = []
-    depth_m = None
-    try:
-        depth_m = np.load(depth).astype(np.float64)
-        if depth_m.ndim == 3 and depth_m.shape[2] == 1:  # (H, W, 1), as some drivers save it
-            depth_m = depth_m[..., 0]
-        if depth_m.ndim != 2:
-            problems.append(f"{depth}: expected a 2-D depth image, got shape {depth_m.shape}")
-            depth_m = None
-        elif not np.any(np.isfinite(depth_m) & (depth_m > 0)):
-            problems.append(f"{depth}: no pixel has depth (all 0 or NaN)")
-            depth_m = None
-        elif np.isinf(depth_m).any():
-            problems.append(f"{depth}: holds infinite depths: give 0 or NaN where a pixel has "
-                            "no depth")
-            depth_m = None
-        elif np.nanmax(depth_m) > MAX_DEPTH_M:
-            problems.append(f"{depth}: depths up to {np.nanmax(depth_m):.0f}: give metres, "
-                            "not millimetres")
-            depth_m = None
-    except (OSError, ValueError, TypeError) as err:
-        problems.append(f"{depth}: not a readable .npy depth image ({err})")
+    depth_m = _read_depth(depth, problems)
     shape = depth_m.shape if depth_m is not None else None
     k = None
     try:
