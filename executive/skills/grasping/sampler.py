@@ -48,18 +48,21 @@ def antipodal_pairs(frame: DepthFrame, edges: Edges, rng: np.random.Generator,
         pick = np.arange(count)
     px, normals = edges.pixels[pick], edges.normals[pick]
     points = frame.world_points(px, edges.depth_m[pick])
-    line = px[None, :, :] - px[:, None, :]
-    length = np.linalg.norm(line, axis=-1)
+    dx = px[None, :, 0] - px[:, None, 0]
+    dy = px[None, :, 1] - px[:, None, 1]
+    length = np.sqrt(dx * dx + dy * dy)
     with np.errstate(invalid="ignore", divide="ignore"):
-        direction = line / length[..., None]
+        ux, uy = dx / length, dy / length
     cos_cone = 1.0 / np.sqrt(1.0 + friction**2)
     # Outward normals: the first contact's points away from the second, and the reverse.
-    ok1 = np.einsum("ik,ijk->ij", normals, direction) <= -cos_cone
-    ok2 = np.einsum("jk,ijk->ij", normals, direction) >= cos_cone
-    span = np.linalg.norm(points[None, :, :] - points[:, None, :], axis=-1)
-    ok = ok1 & ok2 & (span > MIN_PAIR_WIDTH_M) & (span < MAX_PAIR_WIDTH_M) & (length > 2.0)
+    ok = (normals[:, None, 0] * ux + normals[:, None, 1] * uy) <= -cos_cone
+    ok &= (normals[None, :, 0] * ux + normals[None, :, 1] * uy) >= cos_cone
+    ok &= length > 2.0
     first, second = np.nonzero(np.triu(ok))  # ok is symmetric: each pair once
-    return pick[first], pick[second]
+    # The 3D span only for the pairs the cones let through: a tenth of them or fewer.
+    span = np.linalg.norm(points[second] - points[first], axis=-1)
+    keep = (span > MIN_PAIR_WIDTH_M) & (span < MAX_PAIR_WIDTH_M)
+    return pick[first[keep]], pick[second[keep]]
 
 
 class AntipodalSampler(ABC):
