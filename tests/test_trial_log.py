@@ -176,3 +176,24 @@ def test_an_unknown_reality_for_collect_exits_2(tmp_path, capsys):
     assert main(["collect", TWO_OBJECTS, "--reality", "nowhere", "--trials", "1",
                  "--out", str(tmp_path)]) == 2
     assert "nowhere" in capsys.readouterr().err
+
+
+def test_one_worker_and_two_collect_the_same_logs_apart_from_wall_clock_time(tmp_path):
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    # The guard's list of wall-clock fields: the one place that says what may differ.
+    spec = importlib.util.spec_from_file_location("guard_run", Path("guard/run.py"))
+    guard = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("guard_run", guard)
+    spec.loader.exec_module(guard)
+    logs = {}
+    for workers in ("1", "2"):
+        out = tmp_path / f"w{workers}"
+        assert main(["collect", TWO_OBJECTS, "--reality", "hsr", "--trials", "2", "--seed", "5",
+                     "--out", str(out), "--workers", workers, "--json"]) == 0
+        logs[workers] = {p.name: [guard.strip_wall_clock(r) for r in _lines(p)]
+                         for p in sorted(out.glob("*.jsonl"))}
+    assert len(logs["1"]) == 2
+    assert logs["1"] == logs["2"]
