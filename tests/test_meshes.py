@@ -1,6 +1,7 @@
 """Mesh objects: swept shapes, their convex pieces, resting poses, the committed hand-made meshes
 and the fixed selection from pybullet's random set."""
 
+import json
 import math
 
 import numpy as np
@@ -54,8 +55,13 @@ def test_a_ring_sweep_has_the_area_of_its_annulus():
     assert len(pieces) == 96
 
 
-def test_the_committed_hand_made_meshes_are_what_the_code_builds(tmp_path):
-    built = handmade.build(tmp_path)
+def test_the_committed_hand_made_meshes_are_what_the_code_builds(tmp_path, capsys):
+    from pathlib import Path
+
+    from executive.cli import main
+
+    assert main(["world", "meshes", "--out", str(tmp_path), "--json"]) == 0
+    built = [Path(p) for p in json.loads(capsys.readouterr().out)["written"]]
     assert len(built) == 2 * len(handmade.SHAPES)
     for path in built:
         assert path.read_bytes() == (handmade.MESH_DIR / path.name).read_bytes(), path.name

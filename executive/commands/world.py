@@ -71,6 +71,23 @@ def _table_objects(result: dict) -> Table:
     return table
 
 
+def _cmd_meshes(args: argparse.Namespace) -> dict:
+    from pathlib import Path
+
+    from ..world.catalogue import handmade
+
+    out = Path(args.out) if args.out else handmade.MESH_DIR
+    return {"written": [str(path) for path in handmade.build(out)]}
+
+
+def _table_meshes(result: dict) -> Table:
+    table = Table(title="Hand-made benchmark meshes written (surface and convex pieces)")
+    table.add_column("file")
+    for path in result["written"]:
+        table.add_row(path)
+    return table
+
+
 def _cmd_speed(args: argparse.Namespace) -> dict:
     from ..experiments.speed import speed
 
@@ -139,6 +156,8 @@ WORLD_COMMANDS = {
                     "Table I: gripper pose error per controller"),
     "noise": (_cmd_noise, _table_noise, "Sect. IV-A: depth noise at the centre and corners"),
     "objects": (_cmd_objects, _table_objects, "the object catalogue"),
+    "meshes": (_cmd_meshes, _table_meshes,
+               "write the hand-made benchmark meshes (default: into the package)"),
     "speed": (_cmd_speed, _table_speed, "realtime factor of a pick-and-place, ms per frame"),
     "snapshot": (_cmd_snapshot, _table_snapshot, "a picture of what the robot sees"),
     "effects": (_cmd_effects, _table_effects, "the reality effects, their defaults and priors"),
@@ -169,4 +188,7 @@ def add_world_parser(commands: argparse._SubParsersAction) -> None:
             sub.add_argument("--frames", type=positive_int, default=30)
         if name == "snapshot":
             sub.add_argument("--out", required=True, help="PNG file to write")
+        if name == "meshes":
+            sub.add_argument("--out", default=None, metavar="DIR",
+                             help="folder to write into (default: the package's mesh folder)")
         sub.set_defaults(handler=WORLD_COMMANDS[name][0], table=WORLD_COMMANDS[name][1])

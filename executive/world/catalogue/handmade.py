@@ -3,7 +3,7 @@
 ``SHAPES`` maps each mesh's name to a function that returns its surface and its convex pieces;
 ``build`` writes them to ``mesh_files/NAME.obj`` (what the camera sees) and
 ``mesh_files/NAME_pieces.obj`` (what collides). The files are committed so that a user can open
-them in any mesh viewer; ``executive world meshes --build`` remakes them, and a test checks that
+them in any mesh viewer; ``executive world meshes`` remakes them, and a test checks that
 the committed files are what ``SHAPES`` builds today.
 
 The swept shapes are split into convex pieces exactly, one per path segment. ``pybullet.vhacd``
