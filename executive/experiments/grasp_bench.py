@@ -70,6 +70,12 @@ class TimedPlanner:
             self.times_ms.append((time.perf_counter() - start) * 1e3)
 
 
+def placement(rng: np.random.Generator) -> tuple[float, float, float]:
+    """Return where a trial sets its object down: (x, y, yaw) drawn from ``rng``."""
+    return (float(rng.uniform(*PLACE_X_M)), float(rng.uniform(*PLACE_Y_M)),
+            float(rng.uniform(-np.pi, np.pi)))
+
+
 def trial_seed(base: int, object_index: int, attempt: int) -> int:
     """Return the seed of one object's attempt: the same for every policy."""
     return base * 10_000 + object_index * 10 + attempt
@@ -85,8 +91,7 @@ def run_trial(trial: GraspTrial) -> dict:
     planner = TimedPlanner(trial.policy.planner(seed=trial.seed))
     classifier = AppearanceClassifier.load()
     with World(seed=trial.seed, reality=reality) as world:
-        place = (rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M), rng.uniform(-np.pi, np.pi))
-        outcome["place"] = [float(v) for v in place]
+        outcome["place"] = list(placement(rng))
         body = world.add_object(spec, *outcome["place"])
         world.settle(0.5)
         lo, hi = world.truth.object_aabb(body)

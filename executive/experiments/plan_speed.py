@@ -28,7 +28,7 @@ from ..world.catalogue.objects import BENCHMARK
 from ..world.reality import load_reality, reality_path
 from ..world.simulated_robot import SimulatedRobot
 from ..world.world import World
-from .grasp_bench import PLACE_X_M, PLACE_Y_M, trial_seed
+from .grasp_bench import placement, trial_seed
 
 
 class KeepingPlanner:
@@ -56,8 +56,7 @@ def close_up(index: int, seed: int, reality: Sequence[str]) -> tuple[Detection, 
     rng = np.random.default_rng(trial)
     keeper = KeepingPlanner(POLICIES["dexnet_mm"].planner(seed=trial))
     with World(seed=trial, reality=load_reality([reality_path(r) for r in reality])) as world:
-        place = (rng.uniform(*PLACE_X_M), rng.uniform(*PLACE_Y_M), rng.uniform(-np.pi, np.pi))
-        world.add_object(BENCHMARK[index], *place)
+        world.add_object(BENCHMARK[index], *placement(rng))
         world.settle(0.5)
         robot = SimulatedRobot(world)
         classifier = AppearanceClassifier.load()

@@ -195,7 +195,8 @@ def _geometry(mesh: Mesh) -> MeshGeometry:
     masses = [piece_volume(v) for v, _ in pieces]
     volume = sum(m for m, _ in masses)
     centroid = sum(m * c for m, c in masses) / volume
-    surface = np.vstack([v for v, _ in read_obj(mesh.visual, mesh.scale)])
+    seen = pieces if mesh.visual == mesh.collision else read_obj(mesh.visual, mesh.scale)
+    surface = np.vstack([v for v, _ in seen])
     rotation = stable_rotation(surface, centroid) if mesh.rest else np.eye(3)
     turned = (surface - centroid) @ rotation.T
     return MeshGeometry(volume, rotation @ centroid, rotation, turned.min(axis=0),

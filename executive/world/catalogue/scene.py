@@ -46,7 +46,7 @@ def scatter(world: World, specs: Sequence[ObjectSpec], rng: np.random.Generator,
     for _ in range(LARGEST_FIRST_TRIES if placed is None else 0):
         largest_first = _placements([specs[i] for i in by_size], rng, spacing_m)
         if largest_first is not None:
-            placed = [largest_first[by_size.index(i)] for i in range(len(specs))]
+            placed = [pose for _, pose in sorted(zip(by_size, largest_first, strict=True))]
             break
     if placed is None:
         raise ValueError(f"no room on the workspace for {len(specs)} objects "

@@ -337,7 +337,8 @@ def spawn(client: int, spec: ObjectSpec, position: Sequence[float], yaw: float =
     if mass <= 0 or mu < 0:
         raise ValueError(f"mass must be positive and friction non-negative, got {mass}, {mu}")
     if spec.mesh is not None:
-        collision, visual, centroid = _mesh_shapes(client, spec)
+        collision, visual = _mesh_shapes(client, spec)
+        centroid = ORIGIN  # a mesh's shapes are placed about its centroid
     else:
         collision, visual = _part_shapes(client, spec)
         centroid = _centroid(spec.parts)
@@ -375,9 +376,9 @@ def _part_shapes(client: int, spec: ObjectSpec) -> tuple[int, int]:
     return collision, visual
 
 
-def _mesh_shapes(client: int, spec: ObjectSpec) -> tuple[int, int, tuple[float, ...]]:
+def _mesh_shapes(client: int, spec: ObjectSpec) -> tuple[int, int]:
     """Return the collision and visual shape ids of a mesh object, turned onto its resting
-    face and centred on its centroid, and the centroid in the body frame (the origin)."""
+    face and centred on its centroid (the body frame's origin)."""
     mesh = spec.mesh
     assert mesh is not None
     geometry = mesh.geometry()
@@ -391,7 +392,7 @@ def _mesh_shapes(client: int, spec: ObjectSpec) -> tuple[int, int, tuple[float, 
     visual = p.createVisualShape(
         p.GEOM_MESH, fileName=mesh.visual, meshScale=scale, rgbaColor=list(spec.rgba),
         visualFramePosition=frame, visualFrameOrientation=quaternion, physicsClientId=client)
-    return collision, visual, ORIGIN
+    return collision, visual
 
 
 def _quaternion(rotation: np.ndarray) -> list[float]:

@@ -54,10 +54,9 @@ def _swept(kind: str, rng: np.random.Generator) -> tuple[list[Piece], list[Piece
     if kind == "arc":
         radius, span = rng.uniform(0.03, 0.08), rng.uniform(120.0, 360.0)
         start = rng.uniform(0.0, 360.0)
-        points = arc(radius, start, start + span, max(8, int(span / 8)))
         closed = span > 350.0
-        if closed:
-            points = arc(radius, 0.0, 360.0, 46)[:-1]
+        points = (arc(radius, 0.0, 360.0, 46)[:-1] if closed
+                  else arc(radius, start, start + span, max(8, int(span / 8))))
         surface, pieces = sweep(points, width, height, closed=closed)
         return [surface], pieces
     if kind == "hook":
