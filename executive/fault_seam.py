@@ -37,10 +37,16 @@ class FaultSwitch(Protocol):
 
 
 def _misclassify(scene: Scene) -> Scene:
-    """Shift every label of a survey to the next class."""
+    """Shift every label of a survey, and its class probabilities, to the next class: the
+    view is as sure of the wrong class as it was of its own."""
     wrong = tuple(d.with_label(CLASSES[(CLASSES.index(d.label) + 1) % len(CLASSES)],
-                               d.confidence) for d in scene.detections)
+                               d.confidence, _shifted(d.posterior)) for d in scene.detections)
     return Scene(wrong, scene.observation)
+
+
+def _shifted(posterior: tuple[float, ...] | None) -> tuple[float, ...] | None:
+    """Return the class probabilities moved one class on (the classifier's order is CLASSES')."""
+    return None if posterior is None else (posterior[-1], *posterior[:-1])
 
 
 def _no_ik_solution(_: object) -> NoReturn:

@@ -79,12 +79,27 @@ class Decision:
 
 
 SAME_OBJECT_M = 0.08
-"""A detection this close to the tracked target is taken to be the same object again."""
+"""Without tracks, a detection this close to the target is taken to be the same object."""
+
+
+@dataclass(frozen=True)
+class ObjectRecord:
+    """What the ledger keeps of an object worked on and left for another: its index, the
+    attempt it is at and the grasps excluded on it."""
+
+    object: int
+    attempt: int
+    excluded: tuple = ()
 
 
 @dataclass
 class ObjectLedger:
-    """Where the mission stands with its objects."""
+    """Where the mission stands with its objects.
+
+    Objects are told apart by their track (``Detection.track``): an object left for another
+    and chosen again takes up its index, attempt and exclusions where they were, however far
+    it moved. A target without a track is the same object as one within SAME_OBJECT_M.
+    """
 
     object: int = 1
     """The index of the object being worked on, from 1."""
@@ -96,18 +111,51 @@ class ObjectLedger:
     """Grasp poses that failed on the target."""
     skipped: list = field(default_factory=list)
     """Centroids of the objects given up on."""
+    by_track: dict = field(default_factory=dict)
+    """Track id -> ObjectRecord of the objects worked on and left for another."""
+    issued: int = 0
+    """The highest object index handed out."""
 
-    def same_object(self, centroid: np.ndarray) -> bool:
-        """Return True when ``centroid`` is the tracked target's, seen again."""
-        return self.target is not None and float(
-            np.hypot(*(self.target.centroid[:2] - centroid[:2]))) < SAME_OBJECT_M
+    def same_object(self, target: Any) -> bool:
+        """Return True when ``target`` (a detection) is the tracked target, seen again."""
+        if self.target is None:
+            return False
+        mine, theirs = _track(self.target), _track(target)
+        if mine is not None and theirs is not None:
+            return mine == theirs
+        return float(np.hypot(*(self.target.centroid[:2] - target.centroid[:2]))) < SAME_OBJECT_M
+
+    def switch_to(self, target: Any) -> None:
+        """Make ``target``, another object than the current one, the object worked on: the
+        current one's record is kept; the new one takes up its own record, or starts at
+        attempt 1 under a new index when the current index is spoken for."""
+        if self.target is not None and _track(self.target) is not None:
+            self.by_track[_track(self.target)] = ObjectRecord(self.object, self.attempt,
+                                                              tuple(self.excluded))
+        record = self.by_track.get(_track(target))
+        if record is not None:
+            self.object, self.attempt, self.excluded = (record.object, record.attempt,
+                                                        list(record.excluded))
+            return
+        taken = any(r.object == self.object for r in self.by_track.values())
+        if self.attempt > 1 or taken:
+            self.object = max(self.issued, self.object) + 1
+        self.attempt = 1
+        self.excluded = []
+        self.issued = max(self.issued, self.object)
 
     def next_object(self) -> None:
-        """Move on to the next object: attempt 1, nothing excluded, no target."""
-        self.object += 1
+        """Move on to the next object: a new index, attempt 1, nothing excluded, no target."""
+        self.by_track.pop(_track(self.target), None)
+        self.issued = max(self.issued, self.object)
+        self.object = self.issued + 1
         self.attempt = 1
         self.excluded = []
         self.target = None
+
+
+def _track(target: Any) -> int | None:
+    return None if target is None else getattr(target, "track", None)
 
 
 @dataclass
@@ -129,14 +177,11 @@ class RecoveryMachine:
 
     def chose(self, target: Any) -> bool:
         """Track ``target`` (a detection) as the object worked on; return True when it is the
-        one tried before. A different object after a failed attempt is the next object, at
-        attempt 1, and its recoveries are counted afresh."""
-        same = self.ledger.same_object(target.centroid)
-        if not same and self.ledger.attempt > 1:
-            self.ledger.attempt = 1
-            self.ledger.object += 1
+        one tried before. A different object is taken up where it was left (its track's record)
+        or as the next object at attempt 1; its recoveries are counted afresh."""
+        same = self.ledger.same_object(target)
         if not same:
-            self.ledger.excluded = []
+            self.ledger.switch_to(target)
             self.new_object()
         self.ledger.target = target
         return same
@@ -154,9 +199,7 @@ class RecoveryMachine:
         if action == "skip_object":
             if ledger.target is not None:
                 ledger.skipped = [*ledger.skipped, ledger.target.centroid]
-            ledger.target = None
-            ledger.attempt = 1
-            ledger.object += 1
+            ledger.next_object()
             return
         if action == "replan_excluding" and failed_grasp is not None:
             ledger.excluded = [*ledger.excluded, failed_grasp]

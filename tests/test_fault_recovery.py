@@ -66,15 +66,14 @@ def test_a_fault_is_detected_recovered_and_the_object_still_placed(one_object, f
 def test_a_drop_in_transport_is_detected_and_the_object_picked_up_again_until_placed(
         one_object):
     report = _run(one_object, "transport.drop@1")
-    # Each drop is detected and the robot looks again. @1 fires on the first carry of every
-    # object, and a box that fell more than SAME_OBJECT_M from where it was seen counts as a
-    # new object: on seed 3 three injected drops, the third near enough to be the same object,
-    # whose second carry (the fourth grasp) gets it to its bin.
-    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"transport.drop": 3})
+    # The drop is detected and the robot looks again. The box fell away from where it was
+    # seen, but its track follows it: it is the same object at attempt 2, so the fault armed
+    # for attempt 1 does not fire again, and the second carry gets it to its bin.
+    assert report["failures_by_kind"] == ENDING_FAILURES + Counter({"transport.drop": 1})
     assert report["recoveries"] == ENDING_RECOVERIES + Counter(
-        {"transport.drop -> re_perceive": 3})
+        {"transport.drop -> re_perceive": 1})
     (obj,) = report["objects"]
-    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", 4)
+    assert (obj["fate"], obj["bin"], obj["attempts"]) == ("placed", "box", 2)
     assert report["status"] == "success"
 
 

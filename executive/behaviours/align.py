@@ -9,8 +9,9 @@ from .stage import Stage
 
 
 class AlignCylinder(Stage):
-    """SUCCESS with the refined grasp; FAILURE control.base_error (object not where it should
-    be), perceive.misclassify (the close view disagrees), control.ik_fail (out of reach)."""
+    """SUCCESS with the refined grasp and the target's class pooled over the survey and close
+    views; FAILURE control.base_error (object not where it should be), perceive.misclassify
+    (the pooled class is ambiguous), control.ik_fail (out of reach)."""
 
     stage = "align"
     title = "align graspable cylinder"
@@ -18,11 +19,16 @@ class AlignCylinder(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        refined, close = align(ctx.robot, self.bb.get(keys.CANDIDATE),
-                               self.bb.get(keys.TARGET), ctx.planner, ctx.classifier,
-                               ctx.rng, self.bb.get(keys.EXCLUDED), signals=self.signals)
+        target = self.bb.get(keys.TARGET)
+        refined, close = align(ctx.robot, self.bb.get(keys.CANDIDATE), target, ctx.planner,
+                               ctx.classifier, ctx.rng, self.bb.get(keys.EXCLUDED),
+                               signals=self.signals, tracks=ctx.tracks)
         self.bb.set(keys.CANDIDATE, refined)
-        return {**refined.as_dict(), "close_label": close.label}
+        # The bin is the pooled class of every view of the object, the close one included.
+        self.bb.set(keys.TARGET, target.with_label(close.label, close.confidence,
+                                                   target.posterior))
+        return {**refined.as_dict(), "close_label": close.label,
+                "close_confidence": round(close.confidence, 3)}
 
     def skip_reason(self) -> str | None:
         controller = self.context.controller

@@ -15,6 +15,7 @@ from ..skills.classify import AppearanceClassifier
 from ..skills.control import Controller
 from ..skills.grasping import GraspPlanner
 from ..skills.stages.home import release_and_retreat
+from ..skills.tracking import TrackBook
 
 
 @dataclass
@@ -22,6 +23,8 @@ class MissionContext:
     """Handed to every behaviour's ``setup(context=...)``."""
 
     def __post_init__(self) -> None:
+        if not self.tracks.classes:
+            self.tracks.classes = tuple(getattr(self.classifier, "classes", ()))
         if self.retreat is None:
             self.retreat = lambda back_off_m: release_and_retreat(self.robot, back_off_m)
 
@@ -39,5 +42,7 @@ class MissionContext:
     set_deadline: Callable[[float | None], None] = lambda t: None
     retreat: Callable[[float], None] | None = None
     """Release, back off by the given distance and go home; by default the return stage's."""
+    tracks: TrackBook = field(default_factory=TrackBook)
+    """One track per object seen, kept across views and attempts."""
     busy_s: float = 0.0
     """Wall seconds spent inside stages and recoveries (the rest of a tick is the tree's)."""

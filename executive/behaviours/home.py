@@ -17,6 +17,9 @@ class ReturnHome(Stage):
     def run(self) -> dict:
         ctx = self.context
         return_home(ctx.robot, self.signals)
+        track = getattr(ctx.recovery.ledger.target, "track", None)
+        if track is not None:
+            ctx.tracks.end(track, "placed")
         ctx.recovery.placed()
         keys.publish(self.bb, ctx.recovery.ledger)
         return {}

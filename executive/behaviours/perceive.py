@@ -1,16 +1,27 @@
-"""Perceive: survey the workspace from home; label every object on the floor."""
+"""Perceive: survey the workspace from home; label every object on the floor and keep each
+one's track; look again, from close, where a track says an object should be and none was seen."""
 
 from __future__ import annotations
 
+import numpy as np
+
+from ..skills.failures import SkillFailure
 from ..skills.perception import Detection, footprint
-from ..skills.stages.perceive import look
+from ..skills.stages.perceive import Scene, in_view, look_closer, survey
 from . import keys
 from .stage import Stage
 
 
 class Perceive(Stage):
-    """SUCCESS with the labelled scene on the blackboard; FAILURE perceive.empty when nothing
-    stands on the floor, camera.depth_hole when the frame lacks depth."""
+    """SUCCESS with the scene of objects still to clear on the blackboard; FAILURE
+    perceive.empty when none is seen and no track is left unresolved, camera.depth_hole when
+    the frame lacks depth.
+
+    Detections of objects given up on are left out. When the survey shows no object to clear
+    while live tracks remain (a thin object can vanish from the survey view), the robot looks
+    again from close at each one's predicted place, nearest first; a track unseen there too
+    ends as lost, and the log says so (``lost_tracks``).
+    """
 
     stage = "perceive"
     title = "perceive"
@@ -18,11 +29,43 @@ class Perceive(Stage):
 
     def run(self) -> dict:
         ctx = self.context
-        skipped = self.bb.get(keys.SKIPPED) if self.bb.exists(keys.SKIPPED) else []
-        scene = look(ctx.robot, ctx.classifier, ctx.rng, ignore=skipped, signals=self.signals)
-        scene = self.spoil(scene)
+        scene = self.spoil(survey(ctx.robot, ctx.classifier, ctx.rng, signals=self.signals))
+        active = self._associate(scene)
+        looked, lost = [], []
+        while not active and ctx.tracks.live():
+            base = ctx.robot.base_pose()[:2]
+            track = min(ctx.tracks.live(),
+                        key=lambda t: float(np.hypot(*(t.position[:2] - base))))
+            close = look_closer(ctx.robot, ctx.classifier, ctx.rng, track.position[:2],
+                                self.signals)
+            active = self._associate(close)
+            found = any(d.track == track.id for d in active)
+            looked.append({"track": track.id, "xy": track.position[:2].round(4).tolist(),
+                           "found": found})
+            if track.state == "active" and not found:
+                ctx.tracks.end(track.id, "lost")
+            if track.state == "lost":
+                lost.append(track.id)
+            if active:
+                scene = close
+        if not active:
+            raise SkillFailure("perceive.empty", "no object stands on the workspace floor"
+                               + (f"; tracks {lost} unseen where they were" if lost else ""))
+        scene = Scene(tuple(active), scene.observation)
         self.bb.set(keys.SCENE, scene)
-        return {"detections": [_detection(d) for d in scene.detections]}
+        outputs = {"detections": [_detection(d) for d in scene.detections]}
+        if looked:
+            outputs["looked_again"] = looked
+        if lost:
+            outputs["lost_tracks"] = lost
+        return outputs
+
+    def _associate(self, scene: Scene) -> list[Detection]:
+        """Return the scene's detections of objects still to clear, each with its track."""
+        tracks = self.context.tracks
+        seen = tracks.observe(scene.detections,
+                              in_view(scene.observation, self.context.robot.base_pose()[:2]))
+        return [d for d in seen if tracks.get(d.track).state == "active"]
 
     def describe(self, outputs: dict) -> str:
         return f"{len(outputs['detections'])} objects on the floor"
@@ -34,4 +77,4 @@ def _detection(d: Detection) -> dict:
     return {"centroid": d.centroid.round(4).tolist(), "label": d.label,
             "confidence": round(d.confidence, 3), "height_m": round(d.height_m, 4),
             "footprint_m": [round(length, 4), round(width, 4)], "yaw_rad": round(yaw, 4),
-            "pixels": int(d.mask.sum())}
+            "pixels": int(d.mask.sum()), "track": d.track}

@@ -13,10 +13,15 @@ from . import keys
 from .context import MissionContext
 
 BACK_OFF_M = 0.25
+PUSHING_STAGES = ("align", "grasp", "verify")
+"""A failure in these stages may have pushed the object: its track's gate widens."""
+DROPPED_M = 0.8
+"""An object dropped on the way to a bin lies somewhere under the path the hand took."""
 
 
 class Recover(py_trees.behaviour.Behaviour):
-    """Takes the failure off the blackboard and applies the machine's decision.
+    """Takes the failure off the blackboard and applies the machine's decision; the target's
+    track is widened where the failure may have moved the object, and ended when it is given up.
 
     Returns SUCCESS when the mission goes on (another attempt, the next object, or finished:
     the loop's guard then ends it), FAILURE when the decision is to abort.
@@ -55,7 +60,7 @@ class Recover(py_trees.behaviour.Behaviour):
         if decision.action == "finish":
             self.bb.set(keys.FINISHED, True)
             return Status.SUCCESS
-        self._apply(decision.action)
+        self._apply(decision.action, stage)
         try:
             ctx.set_deadline(ctx.robot.time_s + ctx.timeouts_s.get("return", 120.0))
             ctx.retreat(BACK_OFF_M if decision.action == "back_off_retry" else 0.0)
@@ -67,7 +72,16 @@ class Recover(py_trees.behaviour.Behaviour):
             ctx.set_deadline(None)
         return Status.SUCCESS
 
-    def _apply(self, action: str) -> None:
+    def _apply(self, action: str, stage: str) -> None:
+        ctx = self.context
+        track = getattr(ctx.recovery.ledger.target, "track", None)
+        if track is not None:
+            if stage in PUSHING_STAGES:
+                ctx.tracks.disturb(track)
+            elif stage == "transport":
+                ctx.tracks.disturb(track, DROPPED_M)
+            if action == "skip_object":
+                ctx.tracks.end(track, "given_up")
         candidate = self.bb.get(keys.CANDIDATE) if self.bb.exists(keys.CANDIDATE) else None
-        self.context.recovery.apply(action, None if candidate is None else candidate.pose)
-        keys.publish(self.bb, self.context.recovery.ledger)
+        ctx.recovery.apply(action, None if candidate is None else candidate.pose)
+        keys.publish(self.bb, ctx.recovery.ledger)

@@ -30,11 +30,46 @@ def _inject(specs: list[str] | None) -> tuple:
     return tuple(faults)
 
 
-def cmd_bench_declutter(args: argparse.Namespace) -> int:
-    """Run a mission over several seeds; print placed objects per seed and the medians.
+class _OneSeedSelection(argparse.Action):
+    """Store a flag's value, refusing it (argparse's usage error, exit 2) when a flag of the
+    other way of choosing seeds came first: ``--seeds`` or ``--trials``/``--seed``."""
 
-    The mission and its reality files are checked here, before any worker starts: a bad file
-    raises ConfigError (exit 2) with every problem.
+    def __init__(self, option_strings: list[str], dest: str,
+                 others: tuple[tuple[str, str], ...] = (), **kwargs) -> None:
+        self.others = others
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        clash = [flag for flag, dest in self.others if getattr(namespace, dest, None) is not None]
+        if clash:
+            raise argparse.ArgumentError(self, f"not allowed with argument {clash[0]}: give "
+                                         "either --seeds or --trials [--seed]")
+        setattr(namespace, self.dest, values)
+
+
+def declutter_seeds(args: argparse.Namespace) -> list[int]:
+    """Return the seeds the declutter bench runs: ``--seeds`` as given, else ``--trials N``
+    (default 12) from ``--seed S`` (default 1), trial i on seed S + i - 1.
+
+    Raises ValueError when the trials would run past the last seed.
+    """
+    from ..experiments.declutter import DEFAULT_TRIALS, trial_seeds
+
+    if args.seeds is not None:
+        return list(args.seeds)
+    return trial_seeds(args.trials or DEFAULT_TRIALS, 1 if args.seed is None else args.seed)
+
+
+def cmd_bench_declutter(args: argparse.Namespace) -> int:
+    """Run Dex-Net MM's declutter protocol: the mission once per trial seed; print the paper's
+    figures (objects placed, grasp attempts, Table II, Table III, failure modes) beside ours, or
+    JSON with ``--json``; draw them with ``--plot``.
+
+    The mission, its reality files and the plot's path are checked here, before any worker
+    starts: a bad file raises ConfigError (exit 2) with every problem; a bad seed range or plot
+    path prints an error and returns 2. A plot that cannot be written after all, once the
+    figures are printed, returns 1.
     """
     from ..experiments.declutter import declutter_bench
 
@@ -43,20 +78,98 @@ def cmd_bench_declutter(args: argparse.Namespace) -> int:
     realities = reality_files(args.reality)  # loads them
     if not realities:
         load_reality(mission.world.reality)
-    result = declutter_bench(args.mission, args.seeds, args.workers, inject, realities)
+    try:
+        seeds = declutter_seeds(args)
+    except ValueError as err:
+        print(f"error: --trials: {err}", file=sys.stderr)
+        return 2
+    if args.plot:
+        from ..experiments.declutter_plot import PlotUnavailable, check_plot_path
+
+        try:
+            check_plot_path(Path(args.plot))
+        except (PlotUnavailable, ValueError) as err:
+            print(f"error: --plot: {err}", file=sys.stderr)
+            return 2
+    result = declutter_bench(args.mission, seeds, args.workers, inject, realities)
     if args.json:
         print(json.dumps(result, indent=2))
-        return 0
-    table = Table(title=f"{args.mission}: mean {result['mean_placed_correct']:.1f} objects in "
-                  f"the right bin, median {result['median_wall_s']:.0f} s wall per mission")
-    for column in ("seed", "status", "right bin", "wrong bin", "attempts", "wall s", "sim s"):
-        table.add_column(column, justify="right")
-    for r in result["runs"]:
-        table.add_row(str(r["seed"]), r["status"], f"{r['placed_correct']}/{r['objects']}",
-                      str(r["placed_wrong"]), str(r["attempts"]), f"{r['wall_s']:.0f}",
-                      f"{r['sim_s']:.0f}")
-    Console().print(table)
+    else:
+        console = Console()
+        for table in declutter_tables(result):
+            console.print(table)
+    if args.plot:  # after the figures, so a plot that cannot be written loses none of them
+        from ..experiments.declutter_plot import declutter_plot
+
+        try:
+            declutter_plot(result, Path(args.plot))
+        except ValueError as err:
+            print(f"error: --plot: {err}", file=sys.stderr)
+            return 1
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
+
+
+def _pct(rate: float | None, se: float | None = None) -> str:
+    if rate is None:
+        return "-"
+    return f"{100 * rate:.1f} %" + (f" ± {100 * se:.1f}" if se else "")
+
+
+def declutter_tables(result: dict) -> list[Table]:
+    """Return the terminal tables of a declutter bench ``result``: the trials, Table II beside
+    the paper's, Table III beside the paper's, and the failure modes."""
+    from ..experiments.declutter_failures import MODES
+
+    paper = result["paper"]
+    trials = Table(title=f"{result['mission']}: {result['placed_correct']} of "
+                   f"{result['objects']} objects in the right bin over {result['trials']} "
+                   f"trials, {result['attempts']} grasp attempts (Dex-Net MM: "
+                   f"{paper['placed_correct']} of {paper['objects']}, {paper['attempts']}); "
+                   f"median {result['median_wall_s']:.0f} s wall per trial")
+    for column in ("trial", "seed", "status", "right bin", "wrong bin", "attempts", "wall s",
+                   "sim s"):
+        trials.add_column(column, justify="right")
+    for r in result["runs"]:
+        trials.add_row(str(r.get("trial", "")), str(r["seed"]), r["status"],
+                       f"{r['placed_correct']}/{r['objects']}", str(r["placed_wrong"]),
+                       str(r["attempts"]), f"{r['wall_s']:.0f}", f"{r['sim_s']:.0f}")
+    overall = result["grasp_success"]
+    table_ii = Table(title="Table II: grasp success ± SE and bins, ours (Dex-Net MM); overall "
+                     f"{_pct(overall['success_rate'])} of {overall['attempts']} attempts "
+                     f"({_pct(paper['grasp_success'])} of {paper['attempts']})")
+    for column in ("class", "attempts", "grasps", "success ± SE", "paper ± SE", "bin TP",
+                   "bin FP"):
+        table_ii.add_column(column, justify="right")
+    for cls, row in result["per_class"].items():
+        theirs = paper["per_class"].get(cls, {})
+        ours_bin, paper_bin = result["bins"].get(cls, {}), paper["bins"].get(cls, {})
+        table_ii.add_row(cls, str(row["attempts"]), str(row["successful_grasps"]),
+                         _pct(row["success_rate"], row["se"]),
+                         _pct(theirs.get("success_rate"), theirs.get("se")),
+                         f"{ours_bin.get('tp', 0)} ({paper_bin.get('tp', '-')})",
+                         f"{ours_bin.get('fp', 0)} ({paper_bin.get('fp', '-')})")
+    table_iii = Table(title="Table III: robot seconds per placed object")
+    for column in ("row", "ours s", "paper s"):
+        table_iii.add_column(column, justify="right")
+    ours_iii = result["table_iii_s"]["ours_per_placed_object"]
+    for row, seconds in ours_iii.items():
+        table_iii.add_row(row, f"{seconds:.1f}", f"{paper['table_iii_s'][row]:.1f}")
+    table_iii.add_row("total", f"{sum(ours_iii.values()):.1f}",
+                      f"{sum(paper['table_iii_s'].values()):.1f}")
+    fails = result["failures"]
+    modes = Table(title="Failure modes (docs/declutter.md): failed grasp attempts and objects "
+                  "not in the bin of their class")
+    for column in ("mode", "failed attempts", "objects", "objects (trial:seed id)"):
+        modes.add_column(column, justify="right" if column != "objects (trial:seed id)"
+                         else "left")
+    for mode in [m for m in [*MODES, "unclassified"]
+                 if m in fails["grasp_attempts"] or m in fails["objects"]]:
+        which = [f"{o['trial']}:{o['seed']} {o['id']}" for o in fails["not_placed_right"]
+                 if (o["mode"] or "unclassified") == mode]
+        modes.add_row(mode, str(fails["grasp_attempts"].get(mode, 0)),
+                      str(fails["objects"].get(mode, 0)), ", ".join(which) or "-")
+    return [trials, table_ii, table_iii, modes]
 
 
 def cmd_bench_grasp(args: argparse.Namespace) -> int:
@@ -163,15 +276,26 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``bench`` and its subcommands to the top-level parser."""
     bench = commands.add_parser("bench", help="long measurements that print figures")
     kinds = bench.add_subparsers(dest="bench", required=True)
-    declutter = kinds.add_parser("declutter", help="a mission over several seeds")
+    declutter = kinds.add_parser("declutter", help="Dex-Net MM's declutter protocol: a "
+                                 "mission over seeded trials, scored as Tables II and III")
     declutter.add_argument("mission")
-    declutter.add_argument("--seeds", type=seed_list, default="1-5", help="e.g. 1-5 or 1,3,7")
+    declutter.add_argument("--trials", type=positive_int, default=None,
+                           action=_OneSeedSelection, others=(("--seeds", "seeds"),),
+                           help="run N trials, trial i on seed S+i-1 (default 12)")
+    declutter.add_argument("--seed", type=seed, default=None, action=_OneSeedSelection,
+                           others=(("--seeds", "seeds"),),
+                           help="the first trial's seed S (default 1)")
+    declutter.add_argument("--seeds", type=seed_list, default=None, action=_OneSeedSelection,
+                           others=(("--trials", "trials"), ("--seed", "seed")),
+                           help="explicit seeds instead, e.g. 1-5 or 1,3,7")
     declutter.add_argument("--workers", type=positive_int, default=2)
     declutter.add_argument("--inject", action="append", metavar="SPEC")
     declutter.add_argument("--reality", action="append", metavar="FILE|NAME",
                            help="reality file or packaged name (repeatable): the whole reality, "
                            "replacing the mission's own list")
     declutter.add_argument("--json", action="store_true")
+    declutter.add_argument("--plot", metavar="FILE.png", default=None,
+                           help="draw grasp success and bins per class beside the paper's")
     declutter.set_defaults(handler=cmd_bench_declutter)
     grasp = kinds.add_parser("grasp", help="the paper's grasp experiment (Fig. 6)")
     grasp.add_argument("--policies", default="dexnet_mm,dexnet4,pca")

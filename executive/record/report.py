@@ -7,7 +7,7 @@ and not in a bin, or lost off the workspace), ``left`` (never attempted, still o
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -23,6 +23,26 @@ TABLE_III_ROWS = {
 }
 PAPER_TABLE_III_S = {"segmentation": 4.2, "planning": 2.6, "execution": 19.7, "drop": 22.9,
                      "return": 26.7}
+
+
+def stage_totals(stage_records: Sequence[dict]) -> dict[str, dict[str, float]]:
+    """Return, per stage, the robot seconds its records took in all (``total_s``: simulated
+    motion plus measured compute, as the report's ``stage_times_s`` counts them) and how many
+    records there were (``count``), from a trial log's stage records."""
+    totals: dict[str, dict[str, float]] = {}
+    for record in stage_records:
+        row = totals.setdefault(record["stage"], {"total_s": 0.0, "count": 0})
+        row["total_s"] += record["sim_s"] + record["compute_ms"] / 1e3
+        row["count"] += 1
+    return totals
+
+
+def table_iii_rows(stage_seconds: Mapping[str, float], placed: int) -> dict[str, float]:
+    """Return the seconds of each Table III row (``TABLE_III_ROWS``) per placed object, from the
+    robot seconds spent in each stage in all; ``placed`` 0 counts as 1 (the row's total)."""
+    per_object = max(placed, 1)
+    return {row: sum(stage_seconds.get(s, 0.0) for s in stages) / per_object
+            for row, stages in TABLE_III_ROWS.items()}
 
 
 def _on_workspace(position: np.ndarray) -> bool:
@@ -54,9 +74,8 @@ def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
     placed = [o for o in objects if o["fate"] == "placed"]
     correct = [o for o in placed if o["class"] is None or o["bin"] == o["class"]]
     stage_means = {s: float(np.mean(v)) for s, v in context.stage_times.items()}
-    per_object = max(len(placed), 1)
-    table_iii = {row: sum(sum(context.stage_times.get(s, [])) for s in stages) / per_object
-                 for row, stages in TABLE_III_ROWS.items()}
+    table_iii = table_iii_rows({s: sum(v) for s, v in context.stage_times.items()},
+                               len(placed))
     return {
         "mission": mission.name, "seed": seed, "status": status.lower(),
         "objects": objects,

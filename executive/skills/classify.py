@@ -72,9 +72,11 @@ class AppearanceClassifier:
         return [self.classes[i] for i in probs.argmax(axis=1)], probs
 
     def label(self, detection: Detection, rgb: np.ndarray) -> Detection:
-        """Return the detection labelled with its most likely class and that probability."""
+        """Return the detection labelled with its most likely class, that probability and the
+        probability of every class."""
         names, probs = self.predict(features(detection, rgb)[None])
-        return detection.with_label(names[0], float(probs[0].max()))
+        return detection.with_label(names[0], float(probs[0].max()),
+                                    tuple(round(float(p), 6) for p in probs[0]))
 
     def save(self, path: Path) -> None:
         """Write the classifier to ``path``."""

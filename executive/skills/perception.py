@@ -9,7 +9,7 @@ Colour finds what depth noise hides: a 3 mm sheet stands less than two noise sig
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -42,11 +42,19 @@ class Detection:
     bbox_px: tuple[int, int, int, int]
     label: str | None = None
     confidence: float = 0.0
+    posterior: tuple[float, ...] | None = None
+    """The classifier's probability of each class, in its order, for this view alone."""
+    track: int | None = None
+    """The id of the object's track once the view is associated (``tracking.TrackBook``)."""
 
-    def with_label(self, label: str, confidence: float) -> Detection:
-        """Return a copy carrying a class label and its confidence."""
-        return Detection(self.mask, self.points, self.centroid, self.height_m, self.bbox_px,
-                         label, confidence)
+    def with_label(self, label: str, confidence: float,
+                   posterior: tuple[float, ...] | None = None) -> Detection:
+        """Return a copy carrying a class label, its confidence and the view's posterior."""
+        return replace(self, label=label, confidence=confidence, posterior=posterior)
+
+    def with_track(self, track: int) -> Detection:
+        """Return a copy carrying its track's id."""
+        return replace(self, track=track)
 
     @property
     def footprint(self) -> np.ndarray:

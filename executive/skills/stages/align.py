@@ -15,23 +15,38 @@ from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner
 from ..perception import Detection, nearest
 from ..signals import DISCARD, Signals
-from .perceive import look
+from ..tracking import TrackBook
+from .perceive import CLOSE_TILT_DEG, look
 from .plan import plan
 
 RELOCATE_TOLERANCE_M = 0.06
 """The close view must find the object this near where the survey saw it."""
+AMBIGUOUS_RATIO = 0.5
+"""A pooled posterior whose runner-up class has at least this fraction of the winner's
+probability decides nothing: the robot looks again rather than guess a bin."""
+
+
+def ambiguous(posterior: np.ndarray | None) -> bool:
+    """Return True when the pooled class probabilities have no clear winner (None: False)."""
+    if posterior is None or len(posterior) < 2:
+        return False
+    first, second = np.sort(posterior)[::-1][:2]
+    return bool(second >= AMBIGUOUS_RATIO * first)
 
 
 def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection,
           planner: GraspPlanner, classifier: AppearanceClassifier, rng: np.random.Generator,
           exclude: Sequence[GraspPose] = (), check_class: bool = True,
-          signals: Signals = DISCARD) -> tuple[GraspCandidate, Detection]:
+          signals: Signals = DISCARD, tracks: TrackBook | None = None
+          ) -> tuple[GraspCandidate, Detection]:
     """Stand the graspable cylinder over the grasp, look again from close and refine it.
 
-    Returns the refined grasp and the close-up detection. Raises SkillFailure
-    control.base_error when the object is not near where it should be after the move,
-    perceive.misclassify when the close view disagrees with the first class (if
-    ``check_class``), and
+    Returns the refined grasp and the close-up detection. With ``tracks`` and a tracked
+    ``detection``, the close view's class probabilities are pooled with the earlier views'
+    (``TrackBook.relabel``) and the close-up detection carries the pooled class. Raises
+    SkillFailure control.base_error when the object is not near where it should be after the
+    move, perceive.misclassify (if ``check_class``) when the pooled class is ambiguous
+    (``ambiguous``) or, untracked, when the close view disagrees with the first class, and
     control.ik_fail when the grasp height is outside the arm lift's range. Notes the close
     view's floor and depth (``look``), ``close_offset_mm`` (where the close view sees the object
     against where the survey saw it, base frame), and the refined grasp's ``quality`` and
@@ -39,7 +54,7 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     """
     robot.move_joints(control.LOOK)
     control.align_cylinder(robot, candidate.pose.position[:2])
-    scene = look(robot, classifier, rng, tilt_deg=14.0, signals=signals)
+    scene = look(robot, classifier, rng, tilt_deg=CLOSE_TILT_DEG, signals=signals)
     close = nearest(list(scene.detections), candidate.pose.position[:2])
     seen = close.centroid[:2] - detection.centroid[:2]
     c, s = np.cos(robot.base_pose()[2]), np.sin(robot.base_pose()[2])
@@ -49,7 +64,14 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     if offset > RELOCATE_TOLERANCE_M:
         raise SkillFailure("control.base_error", f"after the base move the object is "
                            f"{offset * 1e3:.0f} mm from where it was seen")
-    if check_class and close.label != detection.label:
+    if check_class and tracks is not None and detection.track is not None:
+        fused = tracks.relabel(detection.track, close)
+        if ambiguous(tracks.get(detection.track).posterior()):
+            raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
+                               f"({close.confidence:.0%}), first view said {detection.label}; "
+                               f"pooled, {fused.label} is no clear winner")
+        close = fused
+    elif check_class and close.label != detection.label:
         raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
                            f"({close.confidence:.0%}), first view said {detection.label}")
     refined = plan(planner, close, scene.observation, exclude)
