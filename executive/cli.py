@@ -20,6 +20,7 @@ from .commands.bench import add_bench_parsers
 from .commands.diagnosis import add_diagnosis_parsers
 from .commands.grasp import add_grasp_parsers
 from .commands.mission import add_mission_parsers, add_no_plugins_flag
+from .commands.perceive import add_perceive_parser
 from .commands.train import add_train_parsers
 from .commands.world import add_world_parser
 from .configfile import ConfigError
@@ -38,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_world_parser(commands)
     add_train_parsers(commands)
     add_grasp_parsers(commands)
+    add_perceive_parser(commands)
     add_bench_parsers(commands)
     add_diagnosis_parsers(commands)
     return parser

@@ -32,7 +32,7 @@ from .skills.grasping.policies import POLICIES, PolicySpec
 from .world.reality import reality_path
 
 OBJECT_SETS = ("machine_shop", "benchmark")
-DEFAULT_TIMEOUTS_S = {"perceive": 60.0, "choose": 10.0, "plan": 10.0, "align": 90.0,
+DEFAULT_TIMEOUTS_S = {"perceive": 240.0, "choose": 10.0, "plan": 10.0, "align": 90.0,
                       "grasp": 60.0, "verify": 30.0, "transport": 120.0, "drop": 30.0,
                       "return": 120.0}
 

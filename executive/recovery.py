@@ -64,6 +64,7 @@ DEFAULT_TABLE: dict[str, tuple[Rung, ...]] = {
                         Rung("skip_object", 0)),
     "grasp.slip": (Rung("replan_excluding", 2), Rung("skip_object", 0)),
     "transport.drop": (Rung("re_perceive", 2), Rung("skip_object", 0)),
+    "drop.outside_bin": (Rung("skip_object", 0),),
     "timeout": (Rung("back_off_retry", 1), Rung("abort", 0)),
 }
 """Failure kind -> ladder. ``timeout`` covers every ``STAGE.timeout``."""

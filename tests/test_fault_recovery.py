@@ -36,7 +36,9 @@ ENDING_RECOVERIES = Counter({"perceive.empty -> re_perceive": 1, "perceive.empty
 CASES = [
     ("grasp.miss@1", {"grasp.miss": 1}, {"grasp.miss -> replan_excluding": 1}, 2),
     ("grasp.slip@1", {"grasp.slip": 1}, {"grasp.slip -> replan_excluding": 1}, 2),
-    ("perceive.empty@1", {"perceive.empty": 1}, {"perceive.empty -> re_perceive": 1}, 1),
+    # The first survey shows a bare floor, and no track is live yet: the sweep from the
+    # workspace's sides, before perceive gives up, finds the box.
+    ("perceive.empty@1", {}, {}, 1),
     # @1 spoils the first look at every object: the final survey of the bare floor too.
     ("camera.depth_hole@1", {"camera.depth_hole": 2}, {"camera.depth_hole -> re_perceive": 2},
      1),

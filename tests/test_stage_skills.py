@@ -10,7 +10,7 @@ from executive.skills import control
 from executive.skills.control import GraspPose
 from executive.skills.failures import SkillFailure
 from executive.skills.grasping import GraspCandidate
-from executive.skills.stages.drop import drop
+from executive.skills.stages.drop import check_release, drop
 from executive.skills.stages.grasp import grasp
 from executive.skills.stages.home import HOME, return_home
 from executive.skills.stages.transport import bin_for, transport
@@ -42,6 +42,15 @@ def _true_base_pose(world):
     return np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
 
 
+def _release_check(robot, bin_xy):
+    """Return the release check's failure kind, or None when it passed."""
+    try:
+        check_release(robot, bin_xy, np.random.default_rng(0))
+    except SkillFailure as failure:
+        return failure.kind
+    return None
+
+
 @pytest.fixture(scope="module")
 def chain():
     """Verify, transport, drop and return in turn on one held box; what the robot reported
@@ -61,6 +70,12 @@ def chain():
         world.settle(1.0)
         seen["drop_held"] = world.truth.held_objects()
         seen["drop_bin"] = world.truth.bin_of(body)
+        seen["release_check"] = _release_check(robot, seen["bin_xy"])
+        beside = world.add_object(by_id("hinge_1"), seen["bin_xy"][0] + 0.05,
+                                  seen["bin_xy"][1] + 0.24, 0.3)
+        world.settle(0.5)
+        seen["release_check_beside"] = _release_check(robot, seen["bin_xy"])
+        world.remove_object(beside)
         return_home(robot)
         seen["home_truth"] = _true_base_pose(world)
         seen["home_estimate"] = np.array(robot.base_pose())
@@ -93,6 +108,12 @@ def test_drop_opens_the_jaws_and_leaves_the_object_in_the_bin(chain):
     assert seen["drop_width"] > MAX_THROW_M - 0.01
     assert seen["drop_held"] == []
     assert seen["drop_bin"] is not None and seen["drop_bin"].cls == "box"
+
+
+def test_the_release_check_passes_an_object_in_its_bin_and_fails_one_beside_it(chain):
+    _, seen = chain
+    assert seen["release_check"] is None
+    assert seen["release_check_beside"] == "drop.outside_bin"
 
 
 def test_return_brings_the_base_home_with_the_tracker_estimate_close_to_the_truth(chain):

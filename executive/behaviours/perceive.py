@@ -7,7 +7,7 @@ import numpy as np
 
 from ..skills.failures import SkillFailure
 from ..skills.perception import Detection, footprint
-from ..skills.stages.perceive import Scene, in_view, look_closer, survey
+from ..skills.stages.perceive import Scene, in_view, look_closer, survey, sweep_views
 from . import keys
 from .stage import Stage
 
@@ -20,12 +20,17 @@ class Perceive(Stage):
     Detections of objects given up on are left out. When the survey shows no object to clear
     while live tracks remain (a thin object can vanish from the survey view), the robot looks
     again from close at each one's predicted place, nearest first; a track unseen there too
-    ends as lost, and the log says so (``lost_tracks``).
+    ends as lost, and the log says so (``lost_tracks``). When nothing is left to clear and
+    no track is live, the robot sweeps the workspace once from its sides before it says so
+    (``sweep_found``: objects to clear seen from each viewpoint): an object the survey never
+    showed is found there, and a sweep that found nothing is not repeated until something is.
     """
 
     stage = "perceive"
     title = "perceive"
     table_row = "segmentation"
+    _swept = False
+    """Whether the last sweep found nothing, and nothing has been found since."""
 
     def run(self) -> dict:
         ctx = self.context
@@ -48,6 +53,17 @@ class Perceive(Stage):
                 lost.append(track.id)
             if active:
                 scene = close
+        if not active and not self._swept:
+            swept = []
+            for _ in sweep_views(ctx.robot):
+                view = survey(ctx.robot, ctx.classifier, ctx.rng, signals=self.signals)
+                active = self._associate(view)
+                swept.append(len(active))
+                if active:
+                    scene = view
+                    break
+            self.signals.note("sweep_found", swept)
+        self._swept = not active
         if not active:
             raise SkillFailure("perceive.empty", "no object stands on the workspace floor"
                                + (f"; tracks {lost} unseen where they were" if lost else ""))

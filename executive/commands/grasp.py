@@ -84,8 +84,16 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    """Plan a grasp on a recorded frame; print it and the next candidates, draw them."""
+    """Plan a grasp on a recorded frame; print it and the next candidates, draw them.
+
+    Without --mask, plans inside the objects perception finds on the frame's support surface
+    (``frame_perception.perceive_frame``), or on the whole frame when it finds none. Returns 0,
+    1 when no grasp is found, or EXIT_BAD_INPUT (2) after printing every problem with the files.
+    """
+    import numpy as np
+
     from ..skills.classify import ModelFileError
+    from ..skills.frame_perception import check_support, perceive_frame
     from ..skills.grasping import NoGrasp
     from ..skills.grasping.depth_frame import sampling_region
     from ..skills.grasping.recorded import FrameError, describe, draw, read_frame
@@ -108,10 +116,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
     except ModelFileError as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    region = None if recorded.region is None else sampling_region(recorded.region)
+    outline, planned_on = recorded.region, "mask"
+    if outline is None:
+        try:
+            seen = perceive_frame(recorded, None, np.random.default_rng(args.seed))
+        except ValueError:  # under three pixels with depth: nothing to segment
+            seen = None
+        pose_warnings = () if seen is None else seen.pose_warnings
+        if seen is not None and seen.detections:
+            outline = np.any([d.mask for d in seen.detections], axis=0)
+            planned_on = f"{len(seen.detections)} detected objects"
+        else:
+            planned_on = "the whole frame: perception found no object"
+            print("note: perception found no object on the support: planning on the whole "
+                  "frame", file=sys.stderr)
+    else:
+        pose_warnings = tuple(check_support(recorded, np.random.default_rng(args.seed)))
+    for warning in pose_warnings:
+        print(f"warning: {args.camera_pose}: {warning}", file=sys.stderr)
+    region = None if outline is None else sampling_region(outline)
     try:
-        candidates = planner.plan_frame(recorded.frame, region,
-                                        outline=recorded.region)[: args.top]
+        candidates = planner.plan_frame(recorded.frame, region, outline=outline)[: args.top]
     except NoGrasp as err:
         print(f"no grasp: {err}", file=sys.stderr)
         return 1
@@ -124,10 +149,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"error: --out: could not write '{args.out}'", file=sys.stderr)
             return EXIT_BAD_INPUT
     if args.json:
-        print(json.dumps({"policy": args.policy, "chosen": rows[0], "next": rows[1:]},
-                         indent=2))
+        print(json.dumps({"policy": args.policy, "planned_on": planned_on, "chosen": rows[0],
+                          "next": rows[1:]}, indent=2))
         return 0
-    table = Table(title=f"{args.policy}: chosen grasp first")
+    table = Table(title=f"{args.policy} on {planned_on}: chosen grasp first")
     for column in ("rank", "pixel", "point (m)", "angle (deg)", "depth (m)", "quality"):
         table.add_column(column, justify="right")
     for n, r in enumerate(rows):
@@ -177,10 +202,13 @@ def add_grasp_parsers(commands: argparse._SubParsersAction) -> None:
     plan = verbs.add_parser("plan", help="plan a grasp on a recorded depth frame")
     plan.add_argument("--depth", required=True, help="depth image in metres (.npy)")
     plan.add_argument("--rgb", default=None)
-    plan.add_argument("--mask", default=None, help="object mask (non-zero on the object)")
-    plan.add_argument("--intrinsics", required=True, metavar="FX,FY,CX,CY")
+    plan.add_argument("--mask", default=None,
+                      help="object mask (non-zero on the object; default: the objects "
+                           "perception finds)")
+    plan.add_argument("--intrinsics", required=True, metavar="FX,FY,CX,CY|FILE.intr")
     plan.add_argument("--camera-pose", default=None,
-                      help="T_world_camera, 4 x 4, in .json or .npy (default: looking down)")
+                      help="T_world_camera: 4 x 4 in .json or .npy, or gqcnn's .tf (default: a "
+                           "world levelled on the fitted support plane)")
     plan.add_argument("--policy", default="dexnet_mm", choices=LEARNED_POLICIES)
     plan.add_argument("--model", default=None, help="weights (default: the committed ones)")
     plan.add_argument("--top", type=positive_int, default=5, help="candidates to print")

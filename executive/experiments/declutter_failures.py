@@ -45,8 +45,9 @@ MODES: dict[str, str] = {
                      "disagreeing with the survey's class (perceive.misclassify)",
     "left_unseen": "no stage record is about the object (never chosen) and it is in no bin: "
                    "the report's fate 'left', or knocked off the workspace unseen",
-    "released_outside_bin": "a drop with the object in hand logged success, yet the truth "
-                            "finds it in no bin",
+    "released_outside_bin": "the release check saw it on the floor beside the bins "
+                            "(drop.outside_bin), or a drop with the object in hand logged "
+                            "success, yet the truth finds it in no bin",
     "skipped": "worked on and given up (or the mission ended) after failures of more than one "
                "mode, or after none that names a cause",
 }
@@ -68,6 +69,7 @@ KIND_MODES: tuple[tuple[str, str], ...] = (
     ("plan.no_grasp", "planning"),
     ("perceive.misclassify", "misclassified"),
     ("transport.drop", "dropped_in_transport"),
+    ("drop.outside_bin", "released_outside_bin"),
     ("control.*", "motion"),
     ("*.timeout", "motion"),
     ("grasp.miss", "motion"),

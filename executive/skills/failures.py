@@ -13,6 +13,7 @@ FAILURE_KINDS = (
     "grasp.collision",         # the hand was blocked on its way down
     "grasp.slip",              # the object slipped out during the lift-and-hold check
     "transport.drop",          # the jaws closed fully while carrying: the object fell
+    "drop.outside_bin",        # after the release an object lies on the floor beside the bins
     "timeout",                 # a stage ran past its time budget (reported as STAGE.timeout)
 )
 

@@ -5,18 +5,26 @@ calibration error does not lift the floor into "objects"; what stands more than 
 above it, or differs from the floor's own colour, inside the workspace and outside the robot's
 own footprint, is split into connected regions, one per object (the objects are singulated).
 Colour finds what depth noise hides: a 3 mm sheet stands less than two noise sigmas proud.
+
+``segment`` takes its settings as an argument: ``MISSION`` (the default) is the simulator's, on
+which the benchmarks' figures rest; ``RECORDED`` is for a physical sensor's frames (``executive
+perceive``, ``grasp plan``): the support plane chosen as the surface things rest on, objects kept
+to its extent and off the image's edge, a colour test that allows for the floor's own colour
+gradient, and heaps split at depth steps (``regions.py``). docs/perception.md has the figures.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
 from ..geometry import apply
-from ..robot.camera import deproject
+from ..robot.camera import Intrinsics, deproject
 from ..robot.observation import Observation
+from . import regions
 from .signals import DISCARD, Signals
 
 MIN_HEIGHT_M = 0.005
@@ -28,6 +36,50 @@ MIN_BRIGHTNESS = 60
 """Pixels darker than this (sum of 8-bit channels) have too noisy a chromaticity to judge."""
 ROBOT_CLEARANCE_M = 0.32
 """Points this close to the base centre belong to the robot itself."""
+FLOOR_TOLERANCE_M = 0.006
+"""Points this near the fitted floor are its inliers."""
+BENEATH_M = 0.018
+"""A point this far below a candidate plane is evidence that the plane is no support."""
+MAX_BENEATH_SHARE = 0.05
+"""A support has at most this share of the image beneath it, away from the image's edge."""
+SAMPLE_POINTS = 4000
+"""About how many depth points the floor is fitted to."""
+
+
+@dataclass(frozen=True)
+class SegmentSettings:
+    """How ``segment`` finds objects. ``MISSION`` is the simulator's (every new rule off);
+    ``RECORDED`` turns on what a physical sensor's frames need."""
+
+    ransac_iterations: int = 60
+    level_cos: float = 0.95
+    """The floor's normal is within acos(level_cos) of the world's z (0.95: ~18 deg)."""
+    support_share: float | None = None
+    """None: the floor is the plane with most inliers. A share: among the planes with at least
+    that share of the best plane's inliers, the one with most inliers of those with little
+    beneath them inside the image (``_support``): the surface things rest on rather than the
+    top of a large object on it (a heap's box)."""
+    support_extent: bool = False
+    """Objects only inside the convex hull of the floor's inliers in the image: not the
+    background beyond a table's edge, nor a bin's walls."""
+    border_px: int = 0
+    """Regions coming this near the image's edge are dropped (the robot's own gripper, an
+    object cut by the edge); 0: none is."""
+    adaptive_colour: bool = False
+    """Compare colours with a smooth model of the floor's own colour, at a threshold raised to
+    the floor's own spread (``regions.floor_contrast``), instead of its median colour at
+    MIN_COLOUR_CONTRAST."""
+    split_step_m: float | None = None
+    """Split regions where depth steps by more than this between neighbouring pixels (touching
+    objects in a heap); None: no split."""
+    min_area_px: int = MIN_AREA_PX
+
+
+MISSION = SegmentSettings()
+RECORDED = SegmentSettings(ransac_iterations=400, level_cos=math.cos(math.radians(45.0)),
+                           support_share=0.5, support_extent=True, border_px=4,
+                           adaptive_colour=True, split_step_m=0.008, min_area_px=80)
+"""For frames of a physical sensor: see docs/perception.md for what each rule fixed."""
 
 
 @dataclass(frozen=True)
@@ -75,12 +127,21 @@ class Plane:
 
 
 def fit_floor(points: np.ndarray, rng: np.random.Generator, iterations: int = 60,
-              tolerance_m: float = 0.006) -> Plane:
+              tolerance_m: float = FLOOR_TOLERANCE_M, level_cos: float = 0.95,
+              support_share: float | None = None, grid: np.ndarray | None = None) -> Plane:
     """Return the dominant near-horizontal plane of ``points`` (N, 3), by RANSAC then a
-    least-squares refit on its inliers. Raises ValueError with fewer than 3 points."""
+    least-squares refit on its inliers: its normal within acos(``level_cos``) of z.
+
+    With a ``support_share``, the surface things rest on (``_support``): of the planes with at
+    least that share of the best count of inliers, the one with most inliers that has little
+    beneath it inside the image ``grid`` (H, W, 3 points, NaN where there is no depth; see
+    ``support_grid``): not the top of a large object on the real support. Raises ValueError
+    with fewer than 3 points.
+    """
     if len(points) < 3:
         raise ValueError("a plane needs at least three points")
     best, best_count = Plane(np.array([0.0, 0.0, 1.0]), 0.0), -1
+    candidates: list[tuple[int, Plane]] = []
     for _ in range(iterations):
         a, b, c = points[rng.choice(len(points), 3, replace=False)]
         normal = np.cross(b - a, c - a)
@@ -88,12 +149,17 @@ def fit_floor(points: np.ndarray, rng: np.random.Generator, iterations: int = 60
         if norm < 1e-9:
             continue
         normal = normal / norm * np.sign(normal[2] or 1.0)
-        if normal[2] < 0.95:  # the floor is level to within ~18 deg
+        if normal[2] < level_cos:  # the floor is level to within ~18 deg
             continue
         plane = Plane(normal, float(normal @ a))
         count = int(np.sum(np.abs(plane.height(points)) < tolerance_m))
+        if support_share is not None:
+            candidates.append((count, plane))
         if count > best_count:
             best, best_count = plane, count
+    if support_share is not None and candidates:
+        best = _support(candidates, support_share * best_count,
+                        grid if grid is not None else points[None])
     inliers = points[np.abs(best.height(points)) < tolerance_m]
     if len(inliers) < 3:
         return best
@@ -103,49 +169,210 @@ def fit_floor(points: np.ndarray, rng: np.random.Generator, iterations: int = 60
     return Plane(normal, float(normal @ centre))
 
 
+GRID_STEP_PX = 4
+"""``support_grid`` keeps every this many pixels."""
+MAX_SUPPORTS = 8
+"""How many distinct candidate planes ``_support`` weighs."""
+
+
+def support_grid(points: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Return the image's points (H, W, 3) on a coarse grid for ``fit_floor``, NaN where
+    ``valid`` (H, W) is False."""
+    grid = points[::GRID_STEP_PX, ::GRID_STEP_PX].astype(np.float64)
+    grid[~valid[::GRID_STEP_PX, ::GRID_STEP_PX]] = np.nan
+    return grid
+
+
+def _support(candidates: list[tuple[int, Plane]], min_count: float, grid: np.ndarray) -> Plane:
+    """Return the support among candidate planes (inlier count, plane) with at least
+    ``min_count`` inliers: the one with most inliers of those under which at most
+    MAX_BENEATH_SHARE of the ``grid``'s points lie, by more than BENEATH_M, in regions that do
+    not reach the image's edge; else the one with least beneath it.
+
+    What lies beneath a plane out to the image's edge is the background beyond a table's edge;
+    what lies beneath it enclosed in the image is the floor around a box whose top the plane is.
+    """
+    distinct: list[tuple[int, Plane]] = []
+    for count, plane in sorted(candidates, key=lambda c: -c[0]):
+        if count < min_count or len(distinct) == MAX_SUPPORTS:
+            break
+        if all(float(plane.normal @ p.normal) < math.cos(math.radians(3.0))
+               or abs(plane.offset - p.offset) > 0.01 for _, p in distinct):
+            distinct.append((count, plane))
+    valid = np.isfinite(grid[..., 0])
+    total = max(int(valid.sum()), 1)
+    enclosed = []
+    for _, plane in distinct:
+        height = plane.height(np.where(valid[..., None], grid, 0.0).reshape(-1, 3))
+        beneath = (valid & (height.reshape(valid.shape) < -BENEATH_M)).astype(np.uint8)
+        _, labels = cv2.connectedComponents(beneath, connectivity=8)
+        edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+        enclosed.append(int(np.sum(beneath.astype(bool) & ~np.isin(labels, edge))) / total)
+    for (_, plane), share in zip(distinct, enclosed, strict=True):
+        if share <= MAX_BENEATH_SHARE:
+            return plane
+    return distinct[int(np.argmin(enclosed))][1]
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """What ``segment_frame`` found in a frame."""
+
+    detections: list[Detection]
+    floor: Plane
+    """The fitted floor (the support plane), in the world frame."""
+    floor_share: float
+    """The share of the sampled depth points within FLOOR_TOLERANCE_M of it."""
+    region: np.ndarray = field(repr=False)
+    """Where objects were looked for (boolean image): the floor's extent with
+    ``SegmentSettings.support_extent``, else every pixel."""
+
+
 def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float, float]],
             base_xy: np.ndarray, rng: np.random.Generator,
-            signals: Signals = DISCARD) -> list[Detection]:
+            signals: Signals = DISCARD, settings: SegmentSettings = MISSION) -> list[Detection]:
     """Return the objects standing on the floor inside ``workspace`` ((x0, x1), (y0, y1)).
 
     Depth is median-filtered first (the Xtion's noise is per pixel); a region is an object when
     it covers at least MIN_AREA_PX pixels more than MIN_HEIGHT_M above the fitted floor. The
-    floor fit and the floor's colour are noted in ``signals`` (``note_floor``).
+    floor fit and the floor's colour are noted in ``signals`` (``note_floor``). Raises
+    ValueError when fewer than three pixels have depth.
     """
+    return segment_frame(obs, rng, workspace, base_xy, signals, settings).detections
+
+
+def segment_frame(obs: Observation, rng: np.random.Generator,
+                  workspace: tuple[tuple[float, float], tuple[float, float]] | None = None,
+                  base_xy: np.ndarray | None = None, signals: Signals = DISCARD,
+                  settings: SegmentSettings = MISSION) -> Segmentation:
+    """Return the objects on the floor of ``obs`` with the floor they stand on, as ``segment``
+    finds them, inside ``workspace`` and outside the robot's footprint about ``base_xy`` (None:
+    anywhere). Raises ValueError when fewer than three pixels have depth."""
     depth = cv2.medianBlur(obs.depth_m.astype(np.float32), 5).astype(np.float64)
     valid = depth > 0
     points = apply(obs.T_world_camera, deproject(depth, obs.intrinsics)).reshape(
         depth.shape + (3,))
-    sample = points[valid][:: max(1, valid.sum() // 4000)]
-    floor = fit_floor(sample, rng)
+    sample = points[valid][:: max(1, valid.sum() // SAMPLE_POINTS)]
+    grid = support_grid(points, valid) if settings.support_share is not None else None
+    floor = fit_floor(sample, rng, settings.ransac_iterations, level_cos=settings.level_cos,
+                      support_share=settings.support_share, grid=grid)
     height = floor.height(points.reshape(-1, 3)).reshape(depth.shape)
-    (x0, x1), (y0, y1) = workspace
-    inside = ((points[..., 0] > x0) & (points[..., 0] < x1) & (points[..., 1] > y0)
-              & (points[..., 1] < y1)
-              & (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
-                 > ROBOT_CLEARANCE_M))
+    inside = _inside(points, workspace, base_xy)
     near_floor = valid & inside & (np.abs(height) < MIN_HEIGHT_M)
-    note_floor(signals, floor, sample, obs.rgb[near_floor], base_xy)
-    coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
+    note_floor(signals, floor, sample, obs.rgb[near_floor],
+               obs.T_world_camera[:2, 3] if base_xy is None else base_xy)
+    if settings.adaptive_colour:
+        contrast, threshold = regions.floor_contrast(obs.rgb, near_floor, MIN_COLOUR_CONTRAST,
+                                                     MIN_BRIGHTNESS)
+        coloured = contrast > threshold
+    else:
+        coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
     candidate = valid & inside & (height < 0.4)
+    region, rim = np.ones(depth.shape, bool), np.zeros(depth.shape, bool)
+    if settings.support_extent:
+        region, rim = regions.support_extent(valid & (np.abs(height) < FLOOR_TOLERANCE_M))
+        candidate &= region
     # Depth noise leaves specks that an opening removes; colour does not, and opening it would
     # cut an object's thin parts (a ring's sides) away.
     raised = cv2.morphologyEx((candidate & (height > MIN_HEIGHT_M)).astype(np.uint8),
                               cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     flat = candidate & coloured & (height > -MIN_HEIGHT_M)
     mask = (raised.astype(bool) | flat).astype(np.uint8)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if settings.split_step_m is None and not settings.support_extent:
+        count, labels = cv2.connectedComponents(mask, connectivity=8)
+    else:
+        step = np.inf if settings.split_step_m is None else settings.split_step_m
+        count, labels = regions.split_at_steps(mask.astype(bool), depth, step,
+                                               settings.min_area_px,
+                                               rim if settings.support_extent else None)
+    areas = np.bincount(labels.ravel(), minlength=count)
     detections = []
     for index in range(1, count):
-        if stats[index, cv2.CC_STAT_AREA] < MIN_AREA_PX:
+        if areas[index] < settings.min_area_px:
             continue
-        region = labels == index
-        pts = points[region]
-        u, v, w, h = (int(stats[index, k]) for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP,
-                                                       cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
-        top = float(np.percentile(height[region], 95))
-        detections.append(Detection(region, pts, pts.mean(axis=0), top, (u, v, u + w, v + h)))
-    return detections
+        region_px = labels == index
+        v, u = np.nonzero(region_px)
+        if _near_border(u, v, depth.shape, settings.border_px) \
+                or (settings.support_extent and regions.on_rim(region_px, rim)):
+            continue
+        pts = points[region_px]
+        top = float(np.percentile(height[region_px], 95))
+        detections.append(Detection(region_px, pts, pts.mean(axis=0), top,
+                                    (int(u.min()), int(v.min()), int(u.max()) + 1,
+                                     int(v.max()) + 1)))
+    share = float(np.mean(np.abs(floor.height(sample)) < FLOOR_TOLERANCE_M))
+    return Segmentation(detections, floor, share, region)
+
+
+def _inside(points: np.ndarray,
+            workspace: tuple[tuple[float, float], tuple[float, float]] | None,
+            base_xy: np.ndarray | None) -> np.ndarray:
+    """Return where ``points`` (H, W, 3) lie inside ``workspace`` and outside the robot's
+    footprint about ``base_xy`` (either None: no such limit)."""
+    inside = np.ones(points.shape[:2], bool)
+    if workspace is not None:
+        (x0, x1), (y0, y1) = workspace
+        inside = ((points[..., 0] > x0) & (points[..., 0] < x1) & (points[..., 1] > y0)
+                  & (points[..., 1] < y1))
+    if base_xy is not None:
+        inside &= (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
+                   > ROBOT_CLEARANCE_M)
+    return inside
+
+
+def _near_border(u: np.ndarray, v: np.ndarray, shape: tuple[int, ...], margin: int) -> bool:
+    """Return True when pixels (u, v) come within ``margin`` pixels of the image's edge."""
+    if margin <= 0:
+        return False
+    h, w = shape[:2]
+    return bool(u.min() < margin or v.min() < margin or u.max() >= w - margin
+                or v.max() >= h - margin)
+
+
+LEVELLING_COS = math.cos(math.radians(60.0))
+"""Without a camera pose, the support may face the camera up to 60 deg off its optical axis."""
+MIN_SUPPORT_SHARE = 0.1
+"""A support plane holds at least this share of the depth points, or the frame has none."""
+FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
+"""The optical frame turned about x: z towards the camera, y up the image."""
+
+
+def levelled_pose(depth_m: np.ndarray, intrinsics: Intrinsics, rng: np.random.Generator,
+                  settings: SegmentSettings = RECORDED) -> np.ndarray | None:
+    """Return T_world_camera of a world levelled on the support plane fitted to ``depth_m``
+    (metres, holes as 0): z along the plane's normal towards the camera, the plane at z = 0,
+    the origin on it beneath the camera, x along the image's rows. The plane is chosen as
+    ``fit_floor`` chooses it with ``settings``, facing the camera to within 60 deg.
+
+    Returns None when fewer than three pixels have depth or the best plane holds under
+    MIN_SUPPORT_SHARE of the points (no support in view). Never raises for finite depths.
+    """
+    valid = np.isfinite(depth_m) & (depth_m > 0)
+    if valid.sum() < 3:
+        return None
+    image = apply(FLIP, deproject(np.where(valid, depth_m, 0.0), intrinsics))
+    points = image[valid.ravel()]
+    sample = points[:: max(1, len(points) // SAMPLE_POINTS)]
+    plane = fit_floor(sample, rng, settings.ransac_iterations, level_cos=LEVELLING_COS,
+                      support_share=settings.support_share,
+                      grid=support_grid(image.reshape(*depth_m.shape, 3), valid))
+    share = float(np.mean(np.abs(plane.height(sample)) < FLOOR_TOLERANCE_M))
+    height_m = -plane.offset  # the camera, at the origin, above the plane
+    normal = plane.normal
+    along = np.array([1.0, 0.0, 0.0]) - normal[0] * normal
+    if share < MIN_SUPPORT_SHARE or not height_m > 0 or np.linalg.norm(along) < 1e-6:
+        return None
+    x = along / np.linalg.norm(along)
+    T_flip_world = np.eye(4)
+    T_flip_world[:3, :3] = np.column_stack([x, np.cross(normal, x), normal])
+    T_flip_world[:3, 3] = -height_m * normal
+    return np.linalg.inv(T_flip_world) @ FLIP
+
+
+def plane_height(plane: Plane, xy: np.ndarray) -> float:
+    """Return the height z at which ``plane`` crosses the vertical line through ``xy``."""
+    n = plane.normal
+    return float((plane.offset - n[0] * xy[0] - n[1] * xy[1]) / n[2])
 
 
 def note_floor(signals: Signals, floor: Plane, sample: np.ndarray, floor_rgb: np.ndarray,

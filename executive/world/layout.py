@@ -8,15 +8,19 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from ..robot.site import WORKSPACE_CENTER_XY, WORKSPACE_SIZE_M, bin_centres
+from ..robot.site import (
+    BIN_HEIGHT_M,
+    BIN_INNER_M,
+    BIN_WALL_M,
+    WORKSPACE_CENTER_XY,
+    WORKSPACE_SIZE_M,
+    bin_centres,
+)
 
 BIN_COLOURS = {
     "tool": (0.8, 0.1, 0.1, 1), "tube": (0.1, 0.3, 0.8, 1), "box": (0.6, 0.45, 0.25, 1),
     "3d_print": (0.9, 0.2, 0.8, 1), "scrap": (0.35, 0.35, 0.35, 1),
 }
-BIN_INNER_M = 0.30
-BIN_WALL_M = 0.01
-BIN_HEIGHT_M = 0.18
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,11 @@ AMBIGUOUS_RATIO = 0.5
 probability decides nothing: the robot looks again rather than guess a bin."""
 
 
+DECIDE_AFTER_VIEWS = 4
+"""A track with this many class views takes its pooled winner, however close the runner-up:
+more views of the same kind will not settle it, and a guess beats leaving the object."""
+
+
 def ambiguous(posterior: np.ndarray | None) -> bool:
     """Return True when the pooled class probabilities have no clear winner (None: False)."""
     if posterior is None or len(posterior) < 2:
@@ -46,7 +51,8 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     (``TrackBook.relabel``) and the close-up detection carries the pooled class. Raises
     SkillFailure control.base_error when the object is not near where it should be after the
     move, perceive.misclassify (if ``check_class``) when the pooled class is ambiguous
-    (``ambiguous``) or, untracked, when the close view disagrees with the first class, and
+    (``ambiguous``) with fewer than DECIDE_AFTER_VIEWS views of the object or, untracked,
+    when the close view disagrees with the first class, and
     control.ik_fail when the grasp height is outside the arm lift's range. Notes the close
     view's floor and depth (``look``), ``close_offset_mm`` (where the close view sees the object
     against where the survey saw it, base frame), and the refined grasp's ``quality`` and
@@ -66,7 +72,8 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
                            f"{offset * 1e3:.0f} mm from where it was seen")
     if check_class and tracks is not None and detection.track is not None:
         fused = tracks.relabel(detection.track, close)
-        if ambiguous(tracks.get(detection.track).posterior()):
+        track = tracks.get(detection.track)
+        if ambiguous(track.posterior()) and len(track.weights) < DECIDE_AFTER_VIEWS:
             raise SkillFailure("perceive.misclassify", f"close view says {close.label} "
                                f"({close.confidence:.0%}), first view said {detection.label}; "
                                f"pooled, {fused.label} is no clear winner")

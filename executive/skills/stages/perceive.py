@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +26,10 @@ SKIPPED_RADIUS_M = 0.1
 """Without tracks, detections this close to an object given up on are that object."""
 CLOSE_TILT_DEG = 14.0
 """Optical axis from vertical for a close view down past the graspable cylinder."""
+SWEEP_POSES = ((0.0, -0.95, 1.0, -0.95, np.pi / 2), (0.0, 0.95, 1.0, 0.95, -np.pi / 2))
+"""The final sweep's viewpoints, as (waypoint x, y, then pose x, y, yaw): beside the workspace,
+0.35 m out from its edge, facing across it, reached around its near edge so the base drives
+over no part of it."""
 IN_VIEW_MARGIN_PX = 12
 """A point this near the image's edge may show only part of an object: not counted as seen."""
 
@@ -87,6 +91,17 @@ def look_closer(robot: RobotInterface, classifier: AppearanceClassifier,
     robot.move_joints(control.LOOK)
     control.align_cylinder(robot, np.asarray(xy, dtype=float)[:2])
     return survey(robot, classifier, rng, CLOSE_TILT_DEG, signals)
+
+
+def sweep_views(robot: RobotInterface) -> Iterator[None]:
+    """Drive the base to each viewpoint of SWEEP_POSES in turn, yielding at each: the
+    workspace seen across, from its sides, nearer than from home. Raises MotionTimeout."""
+    for wx, wy, x, y, yaw in SWEEP_POSES:
+        robot.move_joints(control.LOOK)
+        control.go_to(robot, np.array([wx, wy, 0.0]))
+        control.go_to(robot, np.array([x, y, yaw]))
+        yield
+        control.go_to(robot, np.array([wx, wy, 0.0]))
 
 
 def in_view(obs: Observation, base_xy: np.ndarray) -> Callable[[np.ndarray], bool]:

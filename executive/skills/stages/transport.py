@@ -24,9 +24,10 @@ def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float,
     """Carry the held object over ``bin_xy``; return the jaw width on arrival. Notes the
     jaws' width at the end of each leg (``leg_widths_mm``: along the lane, up to the bin).
 
-    The base drives along the lane in front of the bins, then up to the bin facing it, so it
-    never cuts a corner through a neighbouring bin. Raises SkillFailure transport.drop when the
-    jaws have closed on nothing on the way.
+    The base drives along the lane in front of the bins, re-localises there (notes
+    ``lane_fix_residual_mm``, how far odometry had drifted), then steps up to the bin facing
+    it, so it never cuts a corner through a neighbouring bin. Raises SkillFailure
+    transport.drop when the jaws have closed on nothing on the way.
     """
     # Carry in the cylinder posture, whatever posture a whole-body grasp left the arm in, so
     # that aligning the cylinder over the bin puts the object over it.
@@ -41,6 +42,11 @@ def transport(robot: RobotInterface, bin_xy: np.ndarray, held_width_m: float,
     for leg in (lambda: control.go_to(robot, lane),
                 lambda: control.align_cylinder(robot, bin_xy)):
         leg()
+        if not widths:
+            # The base has turned half a circle since the last fix at home: re-localise before
+            # stepping up to the bin, so that the release lands inside it.
+            residual = robot.localise()
+            signals.note("lane_fix_residual_mm", 1e3 * residual[:2], 2)
         width = robot.gripper_width()
         widths.append(1e3 * width)
         signals.note("leg_widths_mm", widths, 2)
