@@ -42,8 +42,10 @@ CASES = [
     # @1 spoils the first look at every object: the final survey of the bare floor too.
     ("camera.depth_hole@1", {"camera.depth_hole": 2}, {"camera.depth_hole -> re_perceive": 2},
      1),
-    ("perceive.misclassify@1", {"perceive.misclassify": 1},
-     {"perceive.misclassify -> re_perceive": 1}, 1),
+    # The survey is made as sure of the wrong class as the classifier was of the right one;
+    # the close view disagrees, the pooled class still favours the box (0.69 against 0.31, no
+    # tie), and the box goes to its own bin without another look.
+    ("perceive.misclassify@1", {}, {}, 1),
     ("control.ik_fail@1", {"control.ik_fail": 1}, {"control.ik_fail -> realign_base": 1}, 1),
     ("control.base_error@1", {"control.base_error": 1},
      {"control.base_error -> realign_base": 1}, 1),

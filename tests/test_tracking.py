@@ -113,3 +113,10 @@ def test_an_object_left_for_another_takes_up_its_attempts_when_chosen_again():
     machine.chose(a)
     assert (machine.ledger.attempt, machine.ledger.excluded) == (2, ["grasp on a"])
     assert machine.ledger.object != index_b
+
+
+def test_a_pooled_class_with_a_close_runner_up_is_ambiguous_and_a_clear_one_is_not():
+    from executive.skills.stages.align import ambiguous
+    assert ambiguous(np.array([0.45, 0.40, 0.05, 0.05, 0.05]))
+    assert not ambiguous(np.array([0.69, 0.31, 0.0, 0.0, 0.0]))
+    assert not ambiguous(None)

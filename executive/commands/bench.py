@@ -272,6 +272,73 @@ def cmd_bench_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_recognition(args: argparse.Namespace) -> int:
+    """Score the appearance classifier(s) on unseen scenes under each lighting condition;
+    print accuracy per condition (survey and close views) and the confusion matrices, or JSON
+    with ``--json``. A bad ``--conditions`` or scene count prints an error and returns 2, and
+    so does a model file that does not load."""
+    from ..experiments.recognition import CONDITIONS, recognition_bench
+    from ..skills.classify import CLASSIFIER_PATH, ModelFileError
+
+    known = {c.name: c for c in CONDITIONS}
+    names = [c.strip() for c in args.conditions.split(",") if c.strip()] if args.conditions \
+        else list(known)
+    unknown = [c for c in names if c not in known]
+    if unknown or not names:
+        what = f"unknown {', '.join(unknown)}" if unknown else "none given"
+        print(f"error: --conditions: {what}; expected some of {', '.join(known)}",
+              file=sys.stderr)
+        return 2
+    paths = [Path(m) for m in args.model or [CLASSIFIER_PATH]]
+    models = [(p.stem if [q.stem for q in paths].count(p.stem) == 1 else str(p), p)
+              for p in paths]
+    try:
+        result = recognition_bench(models, args.scenes, args.seed,
+                                   [known[c] for c in names], args.workers, args.close_views)
+    except (ValueError, ModelFileError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    console = Console()
+    for table in recognition_tables(result):
+        console.print(table)
+    return 0
+
+
+def recognition_tables(result: dict) -> list[Table]:
+    """Return the terminal tables of a recognition bench ``result``: accuracy per condition
+    and classifier, then each condition's confusion matrix for every classifier."""
+    lo, hi = result["scene_seeds"]
+    summary = Table(title=f"Recognition on {result['scenes']} unseen scenes (world seeds "
+                    f"{lo}-{hi}) per condition: accuracy over survey and close-up detections")
+    for column in ("condition", "lighting", "classifier", "detections", "accuracy", "survey",
+                   "close", "goal"):
+        summary.add_column(column, justify="right")
+    for name, cond in result["conditions"].items():
+        light = ("-" if cond["lighting"] is None else
+                 " ".join(f"{k.split('_')[-1] if k.startswith('light') else k} {v:g}"
+                          for k, v in cond["lighting"].items()))
+        for model, row in cond["classifiers"].items():
+            summary.add_row(name, light if cond["reality"] == "hsr" else cond["reality"], model,
+                            str(row["detections"]), _pct(row["accuracy"]),
+                            _pct(row["survey_accuracy"]), _pct(row["close_accuracy"]),
+                            f"{cond['goal']:.0%} {'met' if row['meets_goal'] else 'missed'}")
+    tables = [summary]
+    classes = result["classes"]
+    for name, cond in result["conditions"].items():
+        for model, row in cond["classifiers"].items():
+            matrix = Table(title=f"{name}, {model}: true class (rows) by predicted (columns)")
+            matrix.add_column("true")
+            for cls in classes:
+                matrix.add_column(cls, justify="right")
+            for cls, counts in zip(classes, row["confusion"], strict=True):
+                matrix.add_row(cls, *map(str, counts))
+            tables.append(matrix)
+    return tables
+
+
 def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``bench`` and its subcommands to the top-level parser."""
     bench = commands.add_parser("bench", help="long measurements that print figures")
@@ -321,3 +388,19 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     speed.add_argument("--seed", type=seed, default=0)
     speed.add_argument("--json", action="store_true")
     speed.set_defaults(handler=cmd_bench_plan)
+    recognition = kinds.add_parser("recognition", help="the appearance classifier on unseen "
+                                   "scenes under each lighting condition")
+    recognition.add_argument("--scenes", type=positive_int, default=20,
+                             help="scenes per condition (default 20)")
+    recognition.add_argument("--seed", type=seed, default=0,
+                             help="bench seed S: world seeds 1000000 + 1000 S + i")
+    recognition.add_argument("--conditions", default=None,
+                             help="comma-separated condition names (default: all)")
+    recognition.add_argument("--model", action="append", metavar="FILE.pt",
+                             help="classifier model file (repeatable, scored side by side; "
+                             "default: the packaged executive/models/classifier.pt)")
+    recognition.add_argument("--close-views", type=positive_int, default=None,
+                             help="close views per scene (default: one per object surveyed)")
+    recognition.add_argument("--workers", type=positive_int, default=1)
+    recognition.add_argument("--json", action="store_true")
+    recognition.set_defaults(handler=cmd_bench_recognition)

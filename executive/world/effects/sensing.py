@@ -75,11 +75,14 @@ class Lighting(Effect):
     """A change of lighting: exposure gain, colour cast and a moved light.
 
     Source: workshop lighting varies by window and time of day; gains of 0.6-1.4 and casts of a
-    few percent are what auto-exposure leaves between sessions.
+    few percent are what auto-exposure leaves between sessions. The prior reaches beyond that
+    (gain 0.4-1.6, cast to 0.2, the light 80 deg from overhead) so that the recognition bench's
+    conditions past the classifier's training range (``executive bench recognition``) are
+    realities a file can name too.
     """
 
     name = "lighting"
-    prior = {"gain": (0.6, 1.4), "cast": (0.0, 0.1), "light_tilt_deg": (0.0, 60.0)}
+    prior = {"gain": (0.4, 1.6), "cast": (0.0, 0.2), "light_tilt_deg": (0.0, 80.0)}
     defaults = {"gain": 0.8, "cast": 0.04, "light_tilt_deg": 30.0}
     source = __doc__
 
