@@ -120,3 +120,11 @@ def test_a_pooled_class_with_a_close_runner_up_is_ambiguous_and_a_clear_one_is_n
     assert ambiguous(np.array([0.45, 0.40, 0.05, 0.05, 0.05]))
     assert not ambiguous(np.array([0.69, 0.31, 0.0, 0.0, 0.0]))
     assert not ambiguous(None)
+
+
+def test_a_detection_near_an_object_given_up_on_is_that_object_even_unassociated():
+    book = TrackBook(CLASSES)
+    (d,) = book.observe([seen(1.0, 0.0)])
+    book.end(d.track, "given_up")
+    assert book.near_given_up(np.array([1.06, 0.03, 0.0]))
+    assert not book.near_given_up(np.array([1.3, 0.0, 0.0]))

@@ -11,13 +11,19 @@ from ..skills.stages.perceive import Scene, in_view, look_closer, survey, sweep_
 from . import keys
 from .stage import Stage
 
+SWEEP_MIN_PIXELS = 80
+"""From the sweep's viewpoints, under a metre from any part of the workspace, the smallest
+object (a 3 cm clump of chips) covers some 200 pixels; the workspace's marked border seen at a
+grazing angle leaves specks of 25-35."""
+
 
 class Perceive(Stage):
     """SUCCESS with the scene of objects still to clear on the blackboard; FAILURE
     perceive.empty when none is seen and no track is left unresolved, camera.depth_hole when
     the frame lacks depth.
 
-    Detections of objects given up on are left out. When the survey shows no object to clear
+    Detections of objects given up on are left out, by their track or, failing that, by
+    being within 10 cm of one. When the survey shows no object to clear
     while live tracks remain (a thin object can vanish from the survey view), the robot looks
     again from close at each one's predicted place, nearest first; a track unseen there too
     ends as lost, and the log says so (``lost_tracks``). When nothing is left to clear and
@@ -57,6 +63,8 @@ class Perceive(Stage):
             swept = []
             for _ in sweep_views(ctx.robot):
                 view = survey(ctx.robot, ctx.classifier, ctx.rng, signals=self.signals)
+                view = Scene(tuple(d for d in view.detections
+                                   if int(d.mask.sum()) >= SWEEP_MIN_PIXELS), view.observation)
                 active = self._associate(view)
                 swept.append(len(active))
                 if active:
@@ -81,7 +89,8 @@ class Perceive(Stage):
         tracks = self.context.tracks
         seen = tracks.observe(scene.detections,
                               in_view(scene.observation, self.context.robot.base_pose()[:2]))
-        return [d for d in seen if tracks.get(d.track).state == "active"]
+        return [d for d in seen if tracks.get(d.track).state == "active"
+                and not tracks.near_given_up(d.centroid)]
 
     def describe(self, outputs: dict) -> str:
         return f"{len(outputs['detections'])} objects on the floor"

@@ -42,6 +42,8 @@ SIZE_WEIGHT = 4.0
 CLASS_WEIGHT = 2.0
 """Cost of a class mismatch: the track's pooled probability of the detection's class, from 0
 (same class, sure) to CLASS_WEIGHT (the track is sure it is another class)."""
+GIVEN_UP_RADIUS_M = 0.1
+"""A detection this near an object given up on is that object, whatever the association says."""
 LOST_AFTER_VIEWS = 2
 """A live track unseen this many views running, at a place the camera saw, is lost."""
 
@@ -141,6 +143,12 @@ class TrackBook:
                 if t.unseen >= LOST_AFTER_VIEWS:
                     t.state = "lost"
         return labelled
+
+    def near_given_up(self, position: np.ndarray, radius_m: float = GIVEN_UP_RADIUS_M) -> bool:
+        """Return True when ``position`` lies within ``radius_m`` of an object given up on: a
+        view from elsewhere, with the base's error, may fail to associate it with its track."""
+        return any(float(np.hypot(*(t.position[:2] - np.asarray(position)[:2]))) < radius_m
+                   for t in self.tracks if t.state == "given_up")
 
     def relabel(self, track_id: int, detection: Detection) -> Detection:
         """Fold a close-up view of the track's object in (position and class); return the

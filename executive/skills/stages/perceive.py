@@ -100,6 +100,7 @@ def sweep_views(robot: RobotInterface) -> Iterator[None]:
         robot.move_joints(control.LOOK)
         control.go_to(robot, np.array([wx, wy, 0.0]))
         control.go_to(robot, np.array([x, y, yaw]))
+        robot.localise()  # two metres from the last fix: see the objects where they are
         yield
         control.go_to(robot, np.array([wx, wy, 0.0]))
 
