@@ -1,6 +1,7 @@
 """Object tracks: association across views, nudges, pooled classes, and the attempt bound."""
 
 import numpy as np
+import pytest
 
 from executive.recovery import RecoveryMachine
 from executive.skills.perception import Detection
@@ -128,3 +129,13 @@ def test_a_detection_near_an_object_given_up_on_is_that_object_even_unassociated
     book.end(d.track, "given_up")
     assert book.near_given_up(np.array([1.06, 0.03, 0.0]))
     assert not book.near_given_up(np.array([1.3, 0.0, 0.0]))
+
+
+def test_an_object_given_up_after_a_push_does_not_take_its_neighbour_for_itself():
+    book = TrackBook(CLASSES)
+    stuck, neighbour = book.observe([seen(1.0, 0.0, 0.05), seen(1.0, 0.15, 0.05)])
+    book.disturb(stuck.track)
+    book.end(stuck.track, "given_up")
+    (only,) = book.observe([seen(1.0, 0.15, 0.05)])
+    assert only.track == neighbour.track
+    assert book.get(stuck.track).position[1] == pytest.approx(0.005, abs=1e-3)  # where it was

@@ -128,7 +128,7 @@ class TrackBook:
             track = pairs.get(i)
             if track is None:
                 track = self._start(d)
-            else:
+            elif track.state == "active":
                 track.filter.update(d.centroid, SEEN_SIGMA_M**2)
                 track.length_m = _length(d)
                 track.unseen = 0
@@ -169,7 +169,11 @@ class TrackBook:
         """End the track as ``placed``, ``given_up`` or ``lost``."""
         if state not in ("placed", "given_up", "lost"):
             raise ValueError(f"a track ends placed, given_up or lost, not {state!r}")
-        self.get(track_id).state = state
+        track = self.get(track_id)
+        track.state = state
+        # An object given up on stays where it was last seen, with a tight gate: a widened one
+        # would take a neighbour's detections and hide the neighbour as given up too.
+        track.filter = ObjectTracker(track.position, SEEN_SIGMA_M**2)
 
     def _start(self, d: Detection) -> Track:
         track = Track(len(self.tracks) + 1, ObjectTracker(d.centroid, SEEN_SIGMA_M**2),
