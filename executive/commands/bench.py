@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 
 from rich.console import Console
@@ -59,6 +60,20 @@ def declutter_seeds(args: argparse.Namespace) -> list[int]:
     if args.seeds is not None:
         return list(args.seeds)
     return trial_seeds(args.trials or DEFAULT_TRIALS, 1 if args.seed is None else args.seed)
+
+
+def _names(flag: str, text: str | None, known: Iterable[str]) -> list[str] | None:
+    """Return the comma-separated names in ``text`` (every one of ``known`` when ``text`` is
+    None). Prints an error naming ``flag`` and returns None when a name is unknown or
+    none is given."""
+    known = list(known)
+    names = known if text is None else [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        what = f"unknown {', '.join(unknown)}" if unknown else "none given"
+        print(f"error: {flag}: {what}; expected some of {', '.join(known)}", file=sys.stderr)
+        return None
+    return names
 
 
 def cmd_bench_declutter(args: argparse.Namespace) -> int:
@@ -179,12 +194,8 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     from ..skills.grasping.policies import POLICIES
     from ..world.catalogue.objects import BENCHMARK
 
-    names = [p.strip() for p in args.policies.split(",") if p.strip()]
-    unknown = [p for p in names if p not in POLICIES]
-    if unknown or not names:
-        what = f"unknown {', '.join(unknown)}" if unknown else "none given"
-        print(f"error: --policies: {what}; expected some of {', '.join(POLICIES)}",
-              file=sys.stderr)
+    names = _names("--policies", args.policies, POLICIES)
+    if names is None:
         return 2
     objects = args.objects
     beyond = [o for o in objects or [] if o >= len(BENCHMARK)]
@@ -281,13 +292,8 @@ def cmd_bench_recognition(args: argparse.Namespace) -> int:
     from ..skills.classify import CLASSIFIER_PATH, ModelFileError
 
     known = {c.name: c for c in CONDITIONS}
-    names = [c.strip() for c in args.conditions.split(",") if c.strip()] if args.conditions \
-        else list(known)
-    unknown = [c for c in names if c not in known]
-    if unknown or not names:
-        what = f"unknown {', '.join(unknown)}" if unknown else "none given"
-        print(f"error: --conditions: {what}; expected some of {', '.join(known)}",
-              file=sys.stderr)
+    names = _names("--conditions", args.conditions or None, known)
+    if names is None:
         return 2
     paths = [Path(m) for m in args.model or [CLASSIFIER_PATH]]
     models = [(p.stem if [q.stem for q in paths].count(p.stem) == 1 else str(p), p)

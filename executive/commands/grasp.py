@@ -16,6 +16,14 @@ from ..skills.grasping.policies import LEARNED_POLICIES, POLICIES
 EXIT_BAD_INPUT = 2
 
 
+def bad_input(err: Exception) -> int:
+    """Print what is wrong with a recorded frame (every problem of a ``FrameError``) or a
+    model file; return EXIT_BAD_INPUT."""
+    for problem in getattr(err, "problems", None) or [f"error: {err}"]:
+        print(problem, file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
 def cmd_dataset(args: argparse.Namespace) -> int:
     """Generate labelled grasps; print the dataset's description."""
     from ..pool import RayMissing
@@ -109,13 +117,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                               Path(args.camera_pose) if args.camera_pose else None)
         planner = POLICIES[args.policy].planner(args.seed,
                                                 Path(args.model) if args.model else None)
-    except FrameError as err:
-        for problem in err.problems:
-            print(problem, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except ModelFileError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except (FrameError, ModelFileError) as err:
+        return bad_input(err)
     outline, planned_on = recorded.region, "mask"
     if outline is None:
         try:

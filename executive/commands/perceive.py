@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..configfile import seed
-from .grasp import EXIT_BAD_INPUT, IMAGE_SUFFIXES
+from .grasp import EXIT_BAD_INPUT, IMAGE_SUFFIXES, bad_input
 
 
 def cmd_perceive(args: argparse.Namespace) -> int:
@@ -34,13 +34,8 @@ def cmd_perceive(args: argparse.Namespace) -> int:
         recorded = read_frame(Path(args.depth), args.intrinsics, Path(args.rgb), None, pose)
         classifier = AppearanceClassifier.load(Path(args.model)) if args.model \
             else AppearanceClassifier.load()
-    except FrameError as err:
-        for problem in err.problems:
-            print(problem, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except ModelFileError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except (FrameError, ModelFileError) as err:
+        return bad_input(err)
     try:
         seen = perceive_frame(recorded, classifier, np.random.default_rng(args.seed))
     except ValueError:

@@ -62,7 +62,6 @@ class Track:
     state: str = "active"
     unseen: int = 0
     """Views running in which the camera saw its predicted place and not it."""
-    views: int = 0
 
     @property
     def position(self) -> np.ndarray:
@@ -133,7 +132,6 @@ class TrackBook:
                 track.length_m = _length(d)
                 track.unseen = 0
             track.detection = d
-            track.views += 1
             track.add_view(d)
             matched.add(track.id)
             labelled.append(self._labelled(d, track))
