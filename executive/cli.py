@@ -19,6 +19,7 @@ from rich.console import Console
 from .commands.bench import add_bench_parsers
 from .commands.diagnosis import add_diagnosis_parsers
 from .commands.grasp import add_grasp_parsers
+from .commands.label import add_label_parser
 from .commands.mission import add_mission_parsers, add_no_plugins_flag
 from .commands.perceive import add_perceive_parser
 from .commands.train import add_train_parsers
@@ -42,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_perceive_parser(commands)
     add_bench_parsers(commands)
     add_diagnosis_parsers(commands)
+    add_label_parser(commands)
     return parser
 
 

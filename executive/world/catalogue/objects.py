@@ -6,6 +6,9 @@
   adversarial shapes, level 3 irregular meshes.
 * ``HARD_CASES``: seven hard objects (thin, tiny, heavy, slippery), the benchmark's former level
   3, for missions and tests.
+* ``PREFERENCE``: five handle-and-head tools (scoop, ladle, brush, spatula, hammer), each of one
+  colour, for learning an operator's grasp preference, built in ``preference`` (which also draws
+  random variants of them; variants are not found by ``by_id``).
 
 Every object weighs at most 1.2 kg and has a grasp for a parallel-jaw gripper with a 135 mm throw:
 most fit between the jaws across some horizontal direction; a few adversarial ones (the ring, the
@@ -18,22 +21,24 @@ import difflib
 
 from .benchmark import hard_cases, level1, level2, level3
 from .machine_shop import boxes, prints, scrap, tools, tubes
+from .preference import preference
 from .shapes import CLASSES, ObjectSpec, Part, spawn
 
-__all__ = ["BENCHMARK", "CLASSES", "HARD_CASES", "MACHINE_SHOP", "ObjectSpec", "Part", "by_id",
-           "spawn"]
+__all__ = ["BENCHMARK", "CLASSES", "HARD_CASES", "MACHINE_SHOP", "PREFERENCE", "ObjectSpec", "Part",
+           "by_id", "spawn"]
 
 MACHINE_SHOP: tuple[ObjectSpec, ...] = tools() + tubes() + boxes() + prints() + scrap()
 BENCHMARK: tuple[ObjectSpec, ...] = level1() + level2() + level3()
 HARD_CASES: tuple[ObjectSpec, ...] = hard_cases()
-_ALL = MACHINE_SHOP + BENCHMARK + HARD_CASES
+PREFERENCE: tuple[ObjectSpec, ...] = preference()
+_ALL = MACHINE_SHOP + BENCHMARK + HARD_CASES + PREFERENCE
 
 
 # -- access ----------------------------------------------------------------------------------
 
 
 def by_id(object_id: str) -> ObjectSpec:
-    """Return the machine-shop, benchmark or hard-case object called ``object_id``.
+    """Return the machine-shop, benchmark, hard-case or preference object called ``object_id``.
 
     Raises KeyError, naming the closest ids, when there is none.
     """
