@@ -3,6 +3,7 @@ the recorded-frame rules (``perception.RECORDED``) on a synthetic table top and 
 heaps, and the command's output and errors."""
 
 import json
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -69,13 +70,18 @@ def test_a_lit_table_with_two_boxes_segments_into_exactly_the_boxes(lit_table, c
     assert result["instances"][1]["distance_m"] == pytest.approx(0.647, abs=0.01)
 
 
-def test_the_simulators_colour_test_takes_the_lit_side_of_the_table_for_an_object(lit_table):
+def test_a_median_colour_test_takes_the_lit_side_of_the_table_for_an_object(lit_table):
     recorded = read_frame(lit_table / "d.npy", K, lit_table / "c.png")
     obs = Observation(recorded.rgb, recorded.depth_m, recorded.frame.intrinsics,
                       recorded.frame.T_world_camera, 0.0)
-    found = segment_frame(obs, np.random.default_rng(0), settings=MISSION).detections
+    median = replace(MISSION, adaptive_colour=False)
+    found = segment_frame(obs, np.random.default_rng(0), settings=median).detections
     # a wide strip of the table's lit side becomes one "object", four boxes large
     assert max(d.mask.sum() for d in found) > 4 * 110 * 80
+    # the floor's own colour model takes the gradient for the table's: no region beyond the
+    # two boxes and the two flat patches
+    found = segment_frame(obs, np.random.default_rng(0), settings=MISSION).detections
+    assert max(d.mask.sum() for d in found) <= 110 * 80 + 100
 
 
 def test_a_camera_pose_that_puts_the_table_at_z_0_16_is_reported(lit_table, capsys, tmp_path):

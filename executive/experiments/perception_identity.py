@@ -75,8 +75,9 @@ def settings_named(name: str) -> dict:
         return {"settings": perception.RECORDED}
     if name not in RULES:
         raise ValueError(f"unknown settings {name!r}: mission, recorded or {', '.join(RULES)}")
-    fields = (("ransac_iterations", "level_cos", "support_share") if name == "support"
-              else (name,))
+    fields = {"support": ("ransac_iterations", "level_cos", "support_share"),
+              "adaptive_colour": ("adaptive_colour", "colour_minimum", "colour_margin")
+              }.get(name, (name,))
     chosen = {f: getattr(perception.RECORDED, f) for f in fields}
     return {"settings": replace(perception.MISSION, **chosen)}
 

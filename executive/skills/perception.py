@@ -34,6 +34,9 @@ MIN_COLOUR_CONTRAST = 0.08
 and mats stay under 0.055 in the `hsr` and `workshop` realities, the teal sheet is at 0.29."""
 MIN_BRIGHTNESS = 60
 """Pixels darker than this (sum of 8-bit channels) have too noisy a chromaticity to judge."""
+MAX_CLIPPED_SHARE = 0.02
+"""Above this share of clipped floor pixels the adaptive colour test keeps to
+MIN_COLOUR_CONTRAST."""
 ROBOT_CLEARANCE_M = 0.32
 """Points this close to the base centre belong to the robot itself."""
 FLOOR_TOLERANCE_M = 0.006
@@ -69,13 +72,21 @@ class SegmentSettings:
     """Compare colours with a smooth model of the floor's own colour, at a threshold raised to
     the floor's own spread (``regions.floor_contrast``), instead of its median colour at
     MIN_COLOUR_CONTRAST."""
+    colour_minimum: float = MIN_COLOUR_CONTRAST
+    """The adaptive test's lowest threshold; clipped pixels are judged at MIN_COLOUR_CONTRAST
+    whatever it is."""
+    colour_margin: float = regions.COLOUR_MARGIN
+    """The adaptive test's threshold above the floor's own spread."""
     split_step_m: float | None = None
     """Split regions where depth steps by more than this between neighbouring pixels (touching
     objects in a heap); None: no split."""
     min_area_px: int = MIN_AREA_PX
 
 
-MISSION = SegmentSettings()
+MISSION = SegmentSettings(adaptive_colour=True, colour_minimum=0.012, colour_margin=0.01)
+"""The simulator's: grey steel on the grey floor (a sheet offcut, a pile of chips) differs from
+it by 0.018-0.026 in chromaticity, under the fixed 0.08 that MIN_COLOUR_CONTRAST sets for a
+floor compared with its median colour; the floor's own model leaves a spread under 0.003."""
 RECORDED = SegmentSettings(ransac_iterations=400, level_cos=math.cos(math.radians(45.0)),
                            support_share=0.5, support_extent=True, border_px=4,
                            adaptive_colour=True, split_step_m=0.008, min_area_px=80)
@@ -262,9 +273,10 @@ def segment_frame(obs: Observation, rng: np.random.Generator,
     note_floor(signals, floor, sample, obs.rgb[near_floor],
                obs.T_world_camera[:2, 3] if base_xy is None else base_xy)
     if settings.adaptive_colour:
-        contrast, threshold = regions.floor_contrast(obs.rgb, near_floor, MIN_COLOUR_CONTRAST,
-                                                     MIN_BRIGHTNESS)
-        coloured = contrast > threshold
+        contrast, threshold = regions.floor_contrast(obs.rgb, near_floor,
+                                                     settings.colour_minimum, MIN_BRIGHTNESS,
+                                                     settings.colour_margin)
+        coloured = contrast > _clipping_aware(threshold, obs.rgb, near_floor)
     else:
         coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
     candidate = valid & inside & (height < 0.4)
@@ -302,6 +314,18 @@ def segment_frame(obs: Observation, rng: np.random.Generator,
                                      int(v.max()) + 1)))
     share = float(np.mean(np.abs(floor.height(sample)) < FLOOR_TOLERANCE_M))
     return Segmentation(detections, floor, share, region)
+
+
+def _clipping_aware(threshold: float, rgb: np.ndarray, floor: np.ndarray) -> np.ndarray:
+    """Return the colour threshold for each pixel: ``threshold``, but at least
+    MIN_COLOUR_CONTRAST for a clipped pixel, and for every pixel when more than
+    MAX_CLIPPED_SHARE of the ``floor`` has clipped (an overexposed floor's colour is its clipping,
+    and the few pixels that escape it differ from it without being objects)."""
+    clipped = rgb.max(axis=2) >= regions.SATURATED
+    coarse = max(threshold, MIN_COLOUR_CONTRAST)
+    if floor.any() and float(np.mean(clipped[floor])) > MAX_CLIPPED_SHARE:
+        return np.full(clipped.shape, coarse)
+    return np.where(clipped, coarse, threshold)
 
 
 def _inside(points: np.ndarray,

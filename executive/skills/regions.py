@@ -15,6 +15,9 @@ COLOUR_PERCENTILE = 90
 """The floor's own colour spread: this percentile of its pixels' distance from the model."""
 COLOUR_MARGIN = 0.02
 """A pixel is coloured when it differs from the floor model by its spread plus this."""
+SATURATED = 250
+"""A pixel with a channel at or above this (8-bit) has clipped: its chromaticity is not its
+colour's, so a fine threshold does not apply to it."""
 MIN_FLOOR_PIXELS = 200
 """With fewer bright floor pixels than this (a black bin) there is no colour to compare with."""
 FIT_PIXELS = 20000
@@ -32,14 +35,15 @@ RIM_SHARE = 0.5
 
 
 def floor_contrast(rgb: np.ndarray, floor: np.ndarray, minimum: float,
-                   min_brightness: float) -> tuple[np.ndarray, float]:
+                   min_brightness: float, margin: float = COLOUR_MARGIN
+                   ) -> tuple[np.ndarray, float]:
     """Return each pixel's chromaticity distance from a smooth model of the floor's colour, and
     the threshold above which a pixel differs from the floor.
 
     The model is quadratic in the image coordinates, fitted by trimmed least squares to the
     ``floor`` pixels (boolean mask) bright enough to judge: a lighting gradient across a table is
     the floor's colour, not an object's. The threshold is ``minimum`` or the floor's own spread
-    (COLOUR_PERCENTILE of its distances) plus COLOUR_MARGIN, whichever is higher; infinite (no
+    (COLOUR_PERCENTILE of its distances) plus ``margin``, whichever is higher; infinite (no
     pixel is coloured) when fewer than MIN_FLOOR_PIXELS floor pixels are bright. Pixels darker
     than ``min_brightness`` (sum of 8-bit channels) have distance 0.
     """
@@ -65,7 +69,7 @@ def floor_contrast(rgb: np.ndarray, floor: np.ndarray, minimum: float,
     contrast = np.linalg.norm(chroma - model, axis=2)
     contrast[~bright] = 0.0
     spread = float(np.percentile(contrast[reference], COLOUR_PERCENTILE))
-    return contrast, max(minimum, spread + COLOUR_MARGIN)
+    return contrast, max(minimum, spread + margin)
 
 
 def _quadratic(x: np.ndarray, y: np.ndarray) -> np.ndarray:
