@@ -345,6 +345,92 @@ def recognition_tables(result: dict) -> list[Table]:
     return tables
 
 
+def cmd_bench_preference(args: argparse.Namespace) -> int:
+    """Run the preference benchmark (``experiments.preference``): accuracy, score and
+    correction errors by label count, the preferred-grasp pick rate of human_guided against
+    Dex-Net MM, the baselines and the first-object agreement; print tables or JSON with
+    ``--json``. A VAE that does not load prints an error and returns 2."""
+    from ..experiments.preference import BenchSettings, goals_met, preference_bench
+    from ..skills.classify import ModelFileError
+    from ..skills.preference.vae import VAE_PATH
+
+    sizes = tuple(sorted(set(args.sizes)))
+    problems = ["--sizes: a label set needs 2 labels or more"] if min(sizes) < 2 else []
+    if args.cache and Path(args.cache).exists() and not Path(args.cache).is_dir():
+        problems.append(f"--cache: {args.cache} is a file, not a folder")
+    for problem in problems:
+        print(f"error: {problem}", file=sys.stderr)
+    if problems:
+        return 2
+    settings = BenchSettings(seed=args.seed, label_scenes=args.label_scenes,
+                             test_scenes=args.test_scenes, draws=args.draws, sizes=sizes,
+                             demonstrations=args.demonstrations, workers=args.workers)
+    try:
+        result = preference_bench(settings, Path(args.vae or VAE_PATH),
+                                  cache=Path(args.cache) if args.cache else None)
+    except (ModelFileError, ValueError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    result["goals_met"] = goals_met(result)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    console = Console()
+    for table in preference_tables(result):
+        console.print(table)
+    return 0
+
+
+def preference_tables(result: dict) -> list[Table]:
+    """Return the terminal tables of a preference bench ``result``: figures per
+    representation and label count, then the pick rates and the first-object agreement."""
+    data = result["data"]
+    reps = {"vae": result, **result["baselines"], "vae, scoops only": result["scoops_only"]}
+    grasp = Table(title=f"Preference from labels ('score err': median |pred - true| / true "
+                  f"on the good grasps): {data['test_grasps']} test grasps on "
+                  f"{data['test_tools']} held-out tools, mean (min) over "
+                  f"{result['settings']['draws']} label sets (thesis: ~90 % at 30, 95 % at "
+                  "60; Table 5.1 VAE 86.4 %, VAE-ic 71.2-79.8 %)")
+    for column in ("features", "labels", "accuracy", "score err", "score MAE", "corr. mm",
+                   "corr. deg"):
+        grasp.add_column(column, justify="right")
+    for name, rep in reps.items():
+        for size, acc in rep["accuracy_by_labels"].items():
+            rel = rep["score_error"]["median_relative"][size]
+            grasp.add_row(name, size, f"{acc['mean']:.1%} ({acc['min']:.1%})",
+                          f"{rel['mean']:.1%} ({rel['min']:.1%})",
+                          f"{rep['score_error']['mae'][size]['mean']:.3f}",
+                          f"{rep['correction_error']['xy_mm'][size]['mean']:.0f}",
+                          f"{rep['correction_error']['theta_deg'][size]['mean']:.0f}")
+    picks = Table(title="First grasp on each held-out tool judged good by the operator, among "
+                  "Dex-Net MM's candidates (best: the highest operator score)")
+    for column in ("labels", "human_guided", "Dex-Net MM", "corrected", "best hg",
+                   "best DN", "any good"):
+        picks.add_column(column, justify="right")
+    for size, row in result["preferred_pick_rate"].items():
+        picks.add_row(size, f"{row['human_guided']['mean']:.0%} "
+                      f"({row['human_guided']['min']:.0%})", f"{row['dexnet_mm']:.0%}",
+                      f"{row['corrected']['mean']:.0%}",
+                      f"{row['best_score_human_guided']['mean']:.0%}",
+                      f"{row['best_score_dexnet_mm']:.0%}", f"{row['reachable']:.0%}")
+    first = result["first_object_agreement"]
+    timing = result["gp_fit_predict"]
+    other = Table(title=f"First object from {first['demonstrations']} demonstrations; GP fit "
+                  f"+ predict on 60 labels: classifier {timing['classifier_median_s']:.2f} s, "
+                  f"all three {timing['median_s']:.2f} s")
+    for column in ("agreement", "chance", "ask rate", "agreement when not asking"):
+        other.add_column(column, justify="right")
+    unasked = first["agreement_when_not_asking"]
+    other.add_row(f"{first['agreement']:.0%}", f"{first['chance']:.0%}",
+                  f"{first['ask_rate']:.0%}", "-" if unasked is None else f"{unasked:.0%}")
+    goals = Table(title="Goals")
+    goals.add_column("goal")
+    goals.add_column("met")
+    for goal, met in result["goals_met"].items():
+        goals.add_row(goal, "-" if met is None else ("yes" if met else "no"))
+    return [grasp, picks, other, goals]
+
+
 def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``bench`` and its subcommands to the top-level parser."""
     bench = commands.add_parser("bench", help="long measurements that print figures")
@@ -410,3 +496,23 @@ def add_bench_parsers(commands: argparse._SubParsersAction) -> None:
     recognition.add_argument("--workers", type=positive_int, default=1)
     recognition.add_argument("--json", action="store_true")
     recognition.set_defaults(handler=cmd_bench_recognition)
+    preference = kinds.add_parser("preference", help="grasp preference from a few labels: "
+                                  "the VAE-GP against raw pixels and PCA, human_guided "
+                                  "against Dex-Net MM, first-object choice")
+    preference.add_argument("--seed", type=seed, default=0,
+                            help="label tools from world seeds 2 + 10 S, test tools 3 + 10 S")
+    preference.add_argument("--label-scenes", type=positive_int, default=15)
+    preference.add_argument("--test-scenes", type=positive_int, default=20)
+    preference.add_argument("--draws", type=positive_int, default=10,
+                            help="label sets drawn per label count")
+    preference.add_argument("--sizes", type=index_list, default=[10, 20, 30, 60],
+                            help="label counts, e.g. 10,20,30,60")
+    preference.add_argument("--demonstrations", type=positive_int, default=20)
+    preference.add_argument("--vae", metavar="FILE.pt", default=None,
+                            help="default: the packaged executive/models/preference_vae.pt "
+                            "(the VAE-ic beside it is the baseline)")
+    preference.add_argument("--cache", metavar="DIR", default=None,
+                            help="keep the label and test crops here between runs")
+    preference.add_argument("--workers", type=positive_int, default=1)
+    preference.add_argument("--json", action="store_true")
+    preference.set_defaults(handler=cmd_bench_preference)

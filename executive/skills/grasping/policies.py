@@ -38,7 +38,8 @@ class DataConfig:
 class PolicySpec:
     """One grasp policy: what samples its grasps, what scores them, how it is trained.
 
-    ``sampler`` and ``data`` are None for a policy with nothing to learn (PCA).
+    ``sampler`` and ``data`` are None for a policy with nothing to learn (PCA), and for one
+    that ``build`` makes from other parts (``human_guided``: Dex-Net MM re-ranked).
     """
 
     name: str
@@ -47,6 +48,9 @@ class PolicySpec:
     """Grasp success per shape-complexity level in the paper (L1, L2, L3)."""
     sampler: Callable[[], AntipodalSampler] | None = None
     data: DataConfig | None = None
+    build: Callable[[int, Path | None], GraspPlanner] | None = None
+    """Makes the planner from (seed, model path) when the policy is neither PCA nor a plain
+    Dex-Net policy."""
 
     @property
     def learned(self) -> bool:
@@ -65,14 +69,28 @@ class PolicySpec:
 
     def planner(self, seed: int = 0, model: Path | None = None) -> GraspPlanner:
         """Return a planner of this policy; ``seed`` fixes a sampling planner's draws and
-        ``model`` replaces the committed weights. Raises ModelFileError when a learned
-        policy's weights are missing or unreadable."""
+        ``model`` replaces the committed weights (for ``human_guided``: the preference model
+        or label file). Raises ModelFileError when a learned policy's weights are missing or
+        unreadable."""
         # Imported here: only a learned planner needs torch, and missions validate without it.
         from .dexnet import DexNetPlanner
 
+        if self.build is not None:
+            return self.build(seed, model)
         if self.sampler is None:
             return PcaPlanner()
         return DexNetPlanner(self.name, self.sampler(), model or self.model_path, seed=seed)
+
+
+def _human_guided(seed: int, model: Path | None) -> GraspPlanner:
+    """Return Dex-Net MM re-ranked by the preference model at ``model`` (a ``.pt`` model or a
+    ``.jsonl`` label file; by default ``executive/models/preference_model.pt``, and Dex-Net
+    MM's order when there is none there). Raises ModelFileError for weights that cannot be
+    read, LabelFileError naming the line of a bad label."""
+    from .human_guided import HumanGuidedPlanner, load_preference
+
+    preference, why = load_preference(model)
+    return HumanGuidedPlanner(POLICIES["dexnet_mm"].planner(seed), preference, why)
 
 
 POLICIES: Mapping[str, PolicySpec] = {
@@ -87,6 +105,9 @@ POLICIES: Mapping[str, PolicySpec] = {
     "pca": PolicySpec(
         "pca", "the centroid baseline: jaws across the footprint's principal axis",
         {"L1": 0.875, "L2": 0.775, "L3": 0.486}),
+    "human_guided": PolicySpec(
+        "human_guided", "Dex-Net MM's candidates re-ranked by an operator's preference learned "
+        "from a few labels (VAE latents, Gaussian processes)", {}, build=_human_guided),
 }
 LEARNED_POLICIES = tuple(name for name, spec in POLICIES.items() if spec.learned)
 

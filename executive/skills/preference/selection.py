@@ -1,0 +1,166 @@
+"""Which object the operator picks first, learned from demonstrations.
+
+Each detected object is described by what a robot observes of it (``shape_features``: its
+footprint's length, the width and length of its wider end, the width of its narrower part, its
+height, its area, and its distance from the robot), and a demonstration is one scene's objects
+with the one the operator picked first. ``ObjectChooser`` learns a pairwise preference: a GP
+classifier on (features of a, features of b) that says whether a was picked before b, trained
+on every (picked, other) pair of the demonstrations and its mirror. An object's appeal is its
+mean probability of beating every other object in the scene; the chooser picks the most
+appealing.
+
+When to ask the operator again (the thesis lets the detector's confidence decide): a choice is
+handed back to the operator when the detector's confidence in the chosen object is below
+``ASK_BELOW_DETECTION`` (0.6) or the chooser's own appeal of it is below ``ASK_BELOW_APPEAL``
+(0.6: it does not clearly beat the rest); the operator's answer is then one more
+demonstration (``ObjectChooser.add``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .gp import GoodBadGP
+
+ASK_BELOW_DETECTION = 0.6
+"""Below this detector confidence in the chosen object, ask the operator."""
+ASK_BELOW_APPEAL = 0.6
+"""Below this appeal of the chosen object (its mean chance of beating each other one), ask."""
+FEATURES = ("length_m", "head_width_m", "head_length_m", "neck_width_m", "height_m",
+            "area_m2", "distance_m")
+WIDE_SHARE = 0.6
+"""Along its length, an object is part of its head where it is wider than this share of its
+widest."""
+BINS = 24
+
+
+def shape_features(points_xyz: np.ndarray, reference_xy: Sequence[float] = (0.0, 0.0)
+                   ) -> np.ndarray:
+    """Return the features (FEATURES order) of an object whose observed surface points are
+    ``points_xyz`` (N, 3, world frame, floor at z = 0), seen by a robot at ``reference_xy``.
+
+    The footprint's principal axis gives the length; the footprint is cut into BINS slices
+    along it, the wider end is the head (slices wider than WIDE_SHARE of the widest, counted
+    from that end), the neck is the median width of the rest. Raises ValueError for fewer
+    than 10 points.
+    """
+    pts = np.asarray(points_xyz, np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 10:
+        raise ValueError(f"need (N >= 10, 3) points, got shape {pts.shape}")
+    xy = pts[:, :2]
+    centre = xy.mean(axis=0)
+    _, _, axes = np.linalg.svd(xy - centre, full_matrices=False)
+    along, across = (xy - centre) @ axes[0], (xy - centre) @ axes[1]
+    lo, hi = along.min(), along.max()
+    length = float(hi - lo)
+    edges = np.linspace(lo, hi + 1e-9, BINS + 1)
+    which = np.clip(np.digitize(along, edges) - 1, 0, BINS - 1)
+    width = np.zeros(BINS)
+    for b in range(BINS):
+        inside = across[which == b]
+        if len(inside):
+            width[b] = inside.max() - inside.min()
+    if width[: BINS // 2].sum() > width[BINS // 2:].sum():
+        width = width[::-1]  # the head at the end
+    wide = width > WIDE_SHARE * width.max()
+    head = int(np.argmin(wide[::-1])) if not wide.all() else BINS  # wide slices at the end
+    rest = width[: BINS - head] if head < BINS else width
+    bin_m = length / BINS
+    distance = float(np.hypot(*(centre - np.asarray(reference_xy, np.float64))))
+    return np.array([length, float(width.max()), head * bin_m,
+                     float(np.median(rest[rest > 0])) if (rest > 0).any() else 0.0,
+                     float(np.percentile(pts[:, 2], 95)), float(width.sum() * bin_m),
+                     distance])
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The chooser's pick: the object's index, its appeal in [0, 1], the detector's confidence
+    in it, and whether to ask the operator instead (see the module's docstring)."""
+
+    index: int
+    appeal: float
+    detection_confidence: float
+    ask_operator: bool
+
+
+@dataclass
+class ObjectChooser:
+    """Learns the operator's first pick from demonstrations: lists of object features (K, F)
+    and the index picked."""
+
+    kernel: str = "rbf"
+    demonstrations: list[tuple[np.ndarray, int]] = field(default_factory=list)
+    _gp: GoodBadGP | None = None
+    _mean: np.ndarray | None = None
+    _std: np.ndarray | None = None
+
+    def add(self, features: np.ndarray, picked: int) -> ObjectChooser:
+        """Add one demonstration (the scene's object features (K, F), the index picked) and
+        refit; return self. Raises ValueError for a scene of fewer than two objects or an
+        index outside it."""
+        f = np.asarray(features, np.float64)
+        if f.ndim != 2 or len(f) < 2 or not 0 <= picked < len(f):
+            raise ValueError(f"a demonstration needs two objects or more and a pick among "
+                             f"them, got features {f.shape} and pick {picked}")
+        self.demonstrations.append((f, int(picked)))
+        return self._refit()
+
+    def fit(self, demonstrations: Sequence[tuple[np.ndarray, int]]) -> ObjectChooser:
+        """Replace the demonstrations with ``demonstrations`` and refit; return self. Raises
+        ValueError as ``add`` does."""
+        self.demonstrations = []
+        for features, picked in demonstrations:
+            f = np.asarray(features, np.float64)
+            if f.ndim != 2 or len(f) < 2 or not 0 <= picked < len(f):
+                raise ValueError(f"a demonstration needs two objects or more and a pick "
+                                 f"among them, got features {f.shape} and pick {picked}")
+            self.demonstrations.append((f, int(picked)))
+        return self._refit()
+
+    def _refit(self) -> ObjectChooser:
+        every = np.concatenate([f for f, _ in self.demonstrations])
+        self._mean, self._std = every.mean(axis=0), every.std(axis=0) + 1e-9
+        pairs, wins = [], []
+        for f, picked in self.demonstrations:
+            z = (f - self._mean) / self._std
+            for other in range(len(f)):
+                if other != picked:
+                    pairs += [np.concatenate([z[picked], z[other]]),
+                              np.concatenate([z[other], z[picked]])]
+                    wins += [True, False]
+        self._gp = GoodBadGP(self.kernel).fit(np.array(pairs), np.array(wins))
+        return self
+
+    def appeal(self, features: np.ndarray) -> np.ndarray:
+        """Return each object's appeal (K,): its mean probability of being picked before each
+        other object of the scene (1 for a lone object). Raises RuntimeError before any
+        demonstration."""
+        if self._gp is None or self._mean is None or self._std is None:
+            raise RuntimeError("the chooser has no demonstration")
+        z = (np.asarray(features, np.float64) - self._mean) / self._std
+        k = len(z)
+        if k == 1:
+            return np.ones(1)
+        a, b = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
+        off = a != b
+        p = self._gp.prob_good(np.concatenate([z[a[off]], z[b[off]]], axis=1))
+        grid = np.zeros((k, k))
+        grid[off] = p
+        return grid.sum(axis=1) / (k - 1)
+
+    def choose(self, features: np.ndarray, detection_confidence: Sequence[float] | None = None
+               ) -> Choice:
+        """Return the pick among objects of ``features`` (K, F), asking the operator when the
+        detector's confidence in it (1 for every object when not given) or its appeal is low.
+        Raises RuntimeError before any demonstration, ValueError for no object."""
+        if len(features) == 0:
+            raise ValueError("no object to choose from")
+        appeal = self.appeal(features)
+        best = int(np.argmax(appeal))
+        confidence = 1.0 if detection_confidence is None else float(detection_confidence[best])
+        ask = confidence < ASK_BELOW_DETECTION or appeal[best] < ASK_BELOW_APPEAL
+        return Choice(best, float(appeal[best]), confidence, bool(ask))
