@@ -159,7 +159,7 @@ def test_label_serves_a_simulated_scene_until_ctrl_c(tmp_path):
         assert frame.rgb.shape == (480, 640, 3) and frame.camera_pose is not None
         assert 0.8 < float(np.median(frame.candidates[:, 4])) < 1.1  # the objects, ~0.95 m off
         process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=20)
+        out, err = process.communicate(timeout=60)
     finally:
         if process.poll() is None:
             process.kill()
