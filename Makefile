@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench bench-diagnosis guard guard-record clean
+.PHONY: run test lint bench bench-diagnosis guard guard-record fuzz soak clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -56,6 +56,18 @@ guard: $(STAMP)
 
 guard-record: $(STAMP)
 	$(BIN)/python guard/run.py --record
+
+# Bad input, generated (tests/fuzz.py): damaged missions and reality files, bad flags for every
+# command, bad depth and colour frames, run in-process; 0 tracebacks, each input under 5 s.
+FUZZ_INPUTS ?= 10000
+fuzz: $(STAMP)
+	$(BIN)/python tests/fuzz.py --inputs $(FUZZ_INPUTS)
+
+# Missions one after another in one process (tests/soak.py): RSS slope, temporary files and
+# file descriptors left. About 15 minutes for 60 on 2 cores; not part of make test.
+SOAK_MISSIONS ?= 60
+soak: $(STAMP)
+	$(BIN)/python tests/soak.py --missions $(SOAK_MISSIONS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

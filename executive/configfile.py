@@ -469,6 +469,50 @@ def is_file(path: str | Path) -> bool:
         return False
 
 
+def output_file_problem(path: str | Path) -> str | None:
+    """Return why no file can be written at ``path`` (no name, a folder there, a file where a
+    folder above it must be, a name the system cannot take), or None when it can be tried.
+    Missing folders above it are fine: commands make them. Never fails."""
+    if not str(path):
+        return "no file name given"
+    if "\x00" in str(path):
+        return "a file name cannot hold a NUL character"
+    try:
+        if Path(path).is_dir():
+            return f"{shown(str(path))} is a folder, not a file"
+    except (OSError, ValueError) as err:
+        return f"cannot write {shown(str(path))}: {escape(str(err))}"
+    return _blocked_above(Path(path))
+
+
+def output_folder_problem(path: str | Path) -> str | None:
+    """Return why no folder can be made or written into at ``path`` (no name, a file there or
+    where a folder above it must be, a name the system cannot take), or None. Never fails."""
+    if not str(path):
+        return "no folder name given"
+    if "\x00" in str(path):
+        return "a folder name cannot hold a NUL character"
+    try:
+        if Path(path).exists() and not Path(path).is_dir():
+            return f"{shown(str(path))} is a file, not a folder"
+    except (OSError, ValueError) as err:
+        return f"cannot write into {shown(str(path))}: {escape(str(err))}"
+    return _blocked_above(Path(path))
+
+
+def _blocked_above(path: Path) -> str | None:
+    """Return why the folders above ``path`` cannot hold it (the nearest that exists is a
+    file), or None."""
+    for parent in path.parents:
+        try:
+            if parent.exists():
+                return None if parent.is_dir() else \
+                    f"{shown(str(parent))} is a file, not a folder"
+        except (OSError, ValueError) as err:
+            return f"cannot write under {shown(str(parent))}: {escape(str(err))}"
+    return None
+
+
 def unknown_keys(node: Node, allowed: Iterable[str]) -> list[Problem]:
     """Return a problem for each key of mapping ``node`` not in ``allowed``, with a did-you-mean
     (for a typo or a change of case)."""
@@ -511,16 +555,23 @@ MAX_SEED = 2**32 - 1
 """The largest seed a command line takes (every random generator of the project accepts it)."""
 MAX_SEEDS = 10_000
 """The most seeds a ``--seeds`` range may name."""
+MAX_COUNT = 1_000_000
+"""The largest count (trials, scenes, workers, epochs...) a command line takes: more than any
+run finishes, and few enough that no command sizes an array or a pool by it and runs out of
+memory before its first step."""
 
 
 def positive_int(text: str) -> int:
-    """Return the whole number 1 or more written in ``text``.
+    """Return the whole number from 1 to MAX_COUNT written in ``text``.
 
     Raises argparse.ArgumentTypeError (argparse then exits 2 naming the flag) otherwise.
     """
     value = _whole(text, "a whole number, 1 or more")
     if value < 1:
         raise argparse.ArgumentTypeError(f"{shown(text)} must be 1 or more")
+    if value > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"{shown(text)} is more than any run takes: give at "
+                                         f"most {MAX_COUNT}")
     return value
 
 

@@ -11,6 +11,8 @@ from executive.record.log_reader import LogError, read_log, read_logs
 from executive.record.trial_log import SCHEMA
 
 TWO_OBJECTS = "guard/missions/two_objects.yaml"
+ONE_OBJECT = "tests/missions/one_object.yaml"
+"""The cheapest whole mission, for comparing workers."""
 STAGE_SIGNALS = {
     "perceive": {"floor_residual_mm", "floor_tilt_deg", "floor_height_mm", "floor_rgb_mean",
                  "invalid_depth_fraction"},
@@ -191,7 +193,7 @@ def test_one_worker_and_two_collect_the_same_logs_apart_from_wall_clock_time(tmp
     logs = {}
     for workers in ("1", "2"):
         out = tmp_path / f"w{workers}"
-        assert main(["collect", TWO_OBJECTS, "--reality", "hsr", "--trials", "2", "--seed", "5",
+        assert main(["collect", ONE_OBJECT, "--reality", "hsr", "--trials", "2", "--seed", "5",
                      "--out", str(out), "--workers", workers, "--json"]) == 0
         logs[workers] = {p.name: [guard.strip_wall_clock(r) for r in _lines(p)]
                          for p in sorted(out.glob("*.jsonl"))}

@@ -11,7 +11,16 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from ..configfile import ConfigError, Problem, index_list, positive_int, seed, seed_list
+from ..configfile import (
+    ConfigError,
+    Problem,
+    index_list,
+    output_file_problem,
+    output_folder_problem,
+    positive_int,
+    seed,
+    seed_list,
+)
 from ..faults import parse_fault
 from ..mission import load_mission
 from ..world.reality import load_reality
@@ -197,6 +206,16 @@ def cmd_bench_grasp(args: argparse.Namespace) -> int:
     names = _names("--policies", args.policies, POLICIES)
     if names is None:
         return 2
+    problem = output_file_problem(args.picture) if args.picture else None
+    if args.picture and not problem:
+        from .grasp import IMAGE_SUFFIXES
+
+        if Path(args.picture).suffix.lower() not in IMAGE_SUFFIXES:
+            problem = (f"'{args.picture}' is no image file name: give one ending in "
+                       f"{', '.join(IMAGE_SUFFIXES)}")
+    if problem:
+        print(f"error: --picture: {problem}", file=sys.stderr)
+        return 2
     objects = args.objects
     beyond = [o for o in objects or [] if o >= len(BENCHMARK)]
     if beyond:
@@ -356,8 +375,9 @@ def cmd_bench_preference(args: argparse.Namespace) -> int:
 
     sizes = tuple(sorted(set(args.sizes)))
     problems = ["--sizes: a label set needs 2 labels or more"] if min(sizes) < 2 else []
-    if args.cache and Path(args.cache).exists() and not Path(args.cache).is_dir():
-        problems.append(f"--cache: {args.cache} is a file, not a folder")
+    cache_problem = output_folder_problem(args.cache) if args.cache else None
+    if cache_problem:
+        problems.append(f"--cache: {cache_problem}")
     for problem in problems:
         print(f"error: {problem}", file=sys.stderr)
     if problems:

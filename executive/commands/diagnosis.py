@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from ..configfile import ConfigError, Problem, is_file, positive_int, seed
+from ..configfile import ConfigError, Problem, is_file, output_folder_problem, positive_int, seed
 from ..mission import load_mission
 from ..world.reality import load_reality, packaged_realities, reality_path
 
@@ -36,6 +36,13 @@ def reality_files(names: list[str] | None, where: str = "--reality") -> tuple[st
     return tuple(paths)
 
 
+def check_out_folder(out: str | None) -> None:
+    """Check, before any work, that ``--out`` can be a folder. Raises ConfigError naming it."""
+    problem = output_folder_problem(out) if out is not None else None
+    if problem:
+        raise ConfigError([Problem("<command line>", 0, 0, "--out", problem)])
+
+
 def object_count(mission) -> int:
     """Return how many objects ``mission`` puts down."""
     from ..robot.site import CLASSES
@@ -55,6 +62,7 @@ def cmd_collect(args: argparse.Namespace) -> dict:
 
     load_mission(args.mission)  # every problem of the file, before any run
     realities = reality_files(args.reality)
+    check_out_folder(args.out)
     return collect(args.mission, realities, args.trials, args.seed, Path(args.out),
                    workers=args.workers)
 
@@ -94,6 +102,7 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
     from ..diagnosis.where import compare
     from ..record.log_reader import LogError, LogProblem, read_logs
 
+    check_out_folder(args.out)
     real = read_logs(args.real, skip_bad=args.skip_bad)
     if args.sim is None:
         if not args.mission:

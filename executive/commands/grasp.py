@@ -10,7 +10,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from ..configfile import positive_int, seed
+from ..configfile import output_file_problem, output_folder_problem, positive_int, seed
 from ..skills.grasping.policies import LEARNED_POLICIES, POLICIES
 
 EXIT_BAD_INPUT = 2
@@ -29,6 +29,10 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     from ..pool import RayMissing
     from ..training.grasp_dataset import generate
 
+    problem = output_folder_problem(args.out)
+    if problem:
+        print(f"error: --out: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         summary = generate(POLICIES[args.policy], args.scenes, Path(args.out), seed=args.seed,
                            workers=args.workers, ray_address=args.ray, views=args.views,
@@ -46,6 +50,10 @@ def cmd_train(args: argparse.Namespace) -> int:
     from ..training.gqcnn import train_gqcnn
 
     policy = POLICIES[args.policy]
+    problem = output_file_problem(args.out) if args.out else None
+    if problem:
+        print(f"error: --out: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         model = train_gqcnn(Path(args.data), policy, epochs=args.epochs, seed=args.seed)
     except FileNotFoundError as err:

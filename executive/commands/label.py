@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..configfile import positive_int, seed
+from ..configfile import output_file_problem, positive_int, seed
 from ..skills.grasping.policies import LEARNED_POLICIES, POLICIES
 
 if TYPE_CHECKING:
@@ -254,6 +254,9 @@ def _label(args: argparse.Namespace, labels: Path) -> int:
     from ..skills.preference.labels import FrameFileError, LabelFileError, read_frame, read_labels
 
     try:
+        problem = output_file_problem(labels)
+        if problem:
+            raise BadInput([f"--labels: {problem}"])
         if labels.exists():
             read_labels(labels)  # a broken label file is named before any planning
         frame_path = prepare_frame(args)

@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn
 from rich.table import Table
 
-from ..configfile import ConfigError, Problem, seed
+from ..configfile import ConfigError, Problem, output_file_problem, seed
 from ..faults import parse_fault
 from ..mission import load_mission, validate_missions
 from ..world.reality import load_reality, plugin_modules
@@ -51,6 +51,16 @@ def plugin_lines(realities: Iterable[str]) -> list[str]:
     for use in plugin_modules(realities):
         found.setdefault(use.module, []).append(str(use))
     return [f"plugins: {module} (from {', '.join(where)})" for module, where in found.items()]
+
+
+def check_outputs(outputs: dict[str, str | None]) -> None:
+    """Check, before any work, that a file can be written at each path of ``outputs`` (flag:
+    path; None where not given). Raises ConfigError naming each flag that cannot."""
+    problems = [Problem("<command line>", 0, 0, flag, problem)
+                for flag, path in outputs.items() if path is not None
+                for problem in [output_file_problem(path)] if problem]
+    if problems:
+        raise ConfigError(problems)
 
 
 def _inject(args: argparse.Namespace, where: str) -> tuple:
@@ -115,6 +125,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         mission = replace(mission, world=replace(mission.world, reality=realities))
     else:
         load_reality(mission.world.reality)  # every problem (a refused plugin) before the run
+    check_outputs({(f"--{name}" if getattr(args, name) else f"outputs.{name}"):
+                   getattr(args, name) or getattr(mission.outputs, name)
+                   for name in ("report", "log", "rerun")})
     options = RunOptions(seed=args.seed, inject=_inject(args, args.mission),
                          log_path=args.log or mission.outputs.log,
                          rerun_path=args.rerun or mission.outputs.rerun)
@@ -164,6 +177,7 @@ def cmd_tree(args: argparse.Namespace) -> int:
     from ..behaviours.tree import build_root
 
     load_mission(args.mission)  # a tree is only drawn for a valid mission
+    check_outputs({"--out": args.out})
     root = build_root()
     if args.format == "text":
         print(py_trees.display.unicode_tree(root))

@@ -21,6 +21,9 @@ def cmd_train_classifier(args: argparse.Namespace) -> int:
     from ..training.classifier import train_classifier
 
     out = Path(args.out) if args.out else CLASSIFIER_PATH
+    if (why := _out_problem(out)) is not None:
+        print(f"error: --out: {why}", file=sys.stderr)
+        return 2
     try:
         model, info = train_classifier(args.scenes, seed=args.seed, workers=args.workers)
     except ValueError as err:
@@ -76,7 +79,10 @@ def _vae_crops(args: argparse.Namespace) -> dict:
 
     path = Path(args.crops) if args.crops else None
     if path is not None and path.exists():
-        data = load_crops(path)
+        try:
+            data = load_crops(path)
+        except ValueError as err:
+            raise ValueError(f"--crops: {path}: {err}") from None
         expected = {args.seed * SCENE_SEED_STRIDE + n for n in range(args.scenes)}
         if not set(data["scene"].tolist()) <= expected:
             raise ValueError(f"{path} holds scenes other than --scenes {args.scenes} "

@@ -3,18 +3,27 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 
 from rich.table import Table
 
-from ..configfile import positive_int, seed
-from ..world.reality import NOMINAL, Reality, load_reality, packaged_realities, reality_path
+from ..configfile import (
+    ConfigError,
+    Problem,
+    output_file_problem,
+    output_folder_problem,
+    positive_int,
+    seed,
+)
+from ..world.reality import NOMINAL, Reality, load_reality, packaged_realities
+from .diagnosis import reality_files
 
 
 def reality_of(args: argparse.Namespace) -> Reality:
     if args.nominal:
         return NOMINAL
-    return load_reality([reality_path(r) for r in args.reality])
+    return load_reality(list(reality_files(args.reality)))
 
 
 def _cmd_imprecision(args: argparse.Namespace) -> dict:
@@ -151,6 +160,27 @@ def _cmd_check(args: argparse.Namespace) -> dict:
     return result
 
 
+def _checked(command: Callable[[argparse.Namespace], dict]
+             ) -> Callable[[argparse.Namespace], dict]:
+    """Return ``command`` preceded by the checks of its flags, before any world is built: the
+    reality (every world command takes one, even where it does not use it) and ``--out``.
+    A bad one raises ConfigError naming the flag."""
+
+    def checked(args: argparse.Namespace) -> dict:
+        reality_of(args)
+        out = getattr(args, "out", None)
+        if out is not None:
+            check = output_folder_problem if args.world_command == "meshes" \
+                else output_file_problem
+            problem = check(out)
+            if problem:
+                raise ConfigError([Problem("<command line>", 0, 0, "--out", problem)])
+        return command(args)
+
+    checked.__doc__ = command.__doc__
+    return checked
+
+
 WORLD_COMMANDS = {
     "imprecision": (_cmd_imprecision, _table_imprecision,
                     "Table I: gripper pose error per controller"),
@@ -191,4 +221,5 @@ def add_world_parser(commands: argparse._SubParsersAction) -> None:
         if name == "meshes":
             sub.add_argument("--out", default=None, metavar="DIR",
                              help="folder to write into (default: the package's mesh folder)")
-        sub.set_defaults(handler=WORLD_COMMANDS[name][0], table=WORLD_COMMANDS[name][1])
+        sub.set_defaults(handler=_checked(WORLD_COMMANDS[name][0]),
+                         table=WORLD_COMMANDS[name][1])
