@@ -21,6 +21,7 @@ from .configfile import (
     expect_number,
     is_file,
     load,
+    output_file_problem,
     shown,
     suggest,
     unknown_keys,
@@ -134,6 +135,16 @@ class _Reader:
             self.problems.append(node.problem(f"expected text, got {describe(node.value)}"))
             return default
         return node.value
+
+    def output_path(self, node: Node | None) -> str | None:
+        """Read a path a file will be written at, recording why none can be (a folder there,
+        a file where a folder above it must be)."""
+        path = self.text(node, None)
+        problem = output_file_problem(path) if path is not None else None
+        if problem:
+            self.problems.append(node.problem(problem))  # type: ignore[union-attr]
+            return None
+        return path
 
     def items(self, node: Node | None, read: Callable[[Node], object]) -> list:
         if node is None:
@@ -283,7 +294,7 @@ def load_mission(path: str | Path) -> Mission:
         recovery=_recovery(r, f.get("recovery")),
         faults=tuple(r.items(f.get("faults"), lambda n: _fault(r, n))),
         timeouts_s=timeouts,
-        outputs=Outputs(*(r.text(out.get(k), None) for k in ("report", "log", "rerun"))),
+        outputs=Outputs(*(r.output_path(out.get(k)) for k in ("report", "log", "rerun"))),
     )
     if r.problems:
         raise ConfigError(r.problems)

@@ -171,6 +171,18 @@ def test_a_description_that_is_not_text_is_a_located_error(tmp_path, capsys):
     assert f"{path}:2:18: faults[0].fault: expected text, got a list" in err
 
 
+def test_an_output_path_that_cannot_be_written_is_located_in_the_mission(tmp_path, capsys):
+    (tmp_path / "a_folder").mkdir()
+    path = _write(tmp_path, "m.yaml", f"""\
+        outputs:
+          report: {tmp_path / "a_folder"}
+          log: {tmp_path / "m.yaml" / "x.jsonl"}
+        """)
+    err = _exits_2(["validate", path], capsys)
+    assert f"{path}:2:11: outputs.report: " in err and "is a folder, not a file" in err
+    assert f"{path}:3:8: outputs.log: " in err and "is a file, not a folder" in err
+
+
 # -- reality files and their plugins ----------------------------------------------------------
 
 
