@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from rich.console import Console
@@ -323,11 +323,16 @@ def cmd_bench_recognition(args: argparse.Namespace) -> int:
     except (ValueError, ModelFileError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    if args.json:
+    return _show(result, args.json, recognition_tables)
+
+
+def _show(result: dict, as_json: bool, tables: Callable[[dict], list[Table]]) -> int:
+    """Print ``result`` as JSON or as its terminal ``tables``; return 0."""
+    if as_json:
         print(json.dumps(result, indent=2))
         return 0
     console = Console()
-    for table in recognition_tables(result):
+    for table in tables(result):
         console.print(table)
     return 0
 
@@ -392,13 +397,7 @@ def cmd_bench_preference(args: argparse.Namespace) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     result["goals_met"] = goals_met(result)
-    if args.json:
-        print(json.dumps(result, indent=2))
-        return 0
-    console = Console()
-    for table in preference_tables(result):
-        console.print(table)
-    return 0
+    return _show(result, args.json, preference_tables)
 
 
 def preference_tables(result: dict) -> list[Table]:
