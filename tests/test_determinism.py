@@ -1,6 +1,7 @@
-"""One seed fixes a run, across processes: the same mission and seed give the same report and
-the same trial log in this process and in another, and ``bench declutter`` gives the same
-figures with one worker (trials in this process) as with two (trials in a pool's processes).
+"""One seed fixes a run, across processes: ``bench declutter`` gives the same figures with one
+worker (trials in this process) as with two (trials in a pool's processes, started from
+another process). The trial logs' part is ``tests/test_trial_log.py``: ``collect`` writes the
+same logs with one worker and with two.
 
 Only wall-clock fields may differ; they are named here:
 
@@ -24,7 +25,6 @@ from pathlib import Path
 from executive.cli import main
 
 MISSION = str(Path(__file__).resolve().parent / "missions" / "one_object.yaml")
-SEED = "4"
 WALL_CLOCK = {"tick_overhead_ms", "stage_times_s", "table_iii_s", "compute_ms", "wall_s",
               "median_wall_s", "median_tick_overhead_ms", "table_iii_totals_s", "total_s"}
 """The fields that read the wall clock, wherever they stand."""
@@ -65,25 +65,6 @@ def _finished(process: subprocess.Popen) -> str:
     out, err = process.communicate(timeout=300)
     assert process.returncode == 0, err[-2000:]
     return out
-
-
-def _log(path: Path) -> list:
-    return [_without_wall_clock(json.loads(line)) for line in path.read_text().splitlines()]
-
-
-def test_a_run_gives_the_same_report_and_trial_log_in_another_process(tmp_path, capsys):
-    there, here = tmp_path / "there", tmp_path / "here"
-    other = _elsewhere(["run", MISSION, "--seed", SEED, "--json", "--report",
-                        str(there / "report.json"), "--log", str(there / "log.jsonl")])
-    assert main(["run", MISSION, "--seed", SEED, "--json", "--report",
-                 str(here / "report.json"), "--log", str(here / "log.jsonl")]) == 0
-    _finished(other)
-    ours = json.loads((here / "report.json").read_text())
-    theirs = json.loads((there / "report.json").read_text())
-    assert ours["status"] == "success" and ours["seed"] == int(SEED)
-    _same(ours, theirs)
-    _same(_log(here / "log.jsonl"), _log(there / "log.jsonl"))
-    assert len(_log(here / "log.jsonl")) > 10
 
 
 def test_bench_declutter_gives_the_same_figures_with_one_worker_and_with_two(capsys):

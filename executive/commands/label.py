@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import argparse
 import getpass
+import signal
 import sys
+import threading
 import time
 import webbrowser
 from dataclasses import dataclass
@@ -269,6 +271,7 @@ def _label(args: argparse.Namespace, labels: Path) -> int:
         return 1
     except OSError as err:
         return _report([f"--port {args.port}: cannot serve there ({err.strerror or err})"])
+    _let_ctrl_c_stop()
     url = server.start()
     print(f"labelling {frame_path} into {labels}: open {url} (Ctrl-C stops)", flush=True)
     if args.open:
@@ -282,6 +285,13 @@ def _label(args: argparse.Namespace, labels: Path) -> int:
         server.stop()
     print(f"stopped: {len(server.saved)} labels on this frame in {labels}", flush=True)
     return 0
+
+
+def _let_ctrl_c_stop() -> None:
+    """Make Ctrl-C raise KeyboardInterrupt here even when this process was started with it
+    ignored (a parent that ignores SIGINT passes that on); only the main thread can."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _port(text: str) -> int:
