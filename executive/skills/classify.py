@@ -40,6 +40,22 @@ class ModelFileError(Exception):
     """A model file is missing or unreadable; the message names the file."""
 
 
+def read_model_file(path: Path, file_format: str, kind: str, make_with: str) -> dict:
+    """Return the dictionary saved at ``path`` with ``"format": file_format``. Raises
+    ModelFileError naming the file when it is missing (saying it is made ``make_with``, a
+    command), unreadable, or not a ``kind`` model file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"{path}: no such {kind} model file (make it with `{make_with}`)")
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many kinds for a damaged file
+        raise ModelFileError(f"{path}: not a readable model file ({err})") from None
+    if not isinstance(blob, dict) or blob.get("format") != file_format:
+        raise ModelFileError(f"{path}: not a {kind} model file")
+    return blob
+
+
 # -- features --------------------------------------------------------------------------------
 
 

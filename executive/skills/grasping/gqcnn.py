@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..classify import ModelFileError
+from ..classify import ModelFileError, read_model_file
 
 WINDOW_PX = 96
 CROP_PX = 48
@@ -105,15 +105,7 @@ class TrainedGQCNN:
     def load(cls, path: Path) -> TrainedGQCNN:
         """Read a network written by ``save``. Raises ModelFileError naming the file when it is
         missing, unreadable or not a GQ-CNN."""
-        if not path.is_file():
-            raise ModelFileError(f"{path}: no such model file (train it with "
-                                 "`executive grasp train`)")
-        try:
-            blob = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as err:  # torch raises many kinds for a damaged file
-            raise ModelFileError(f"{path}: not a readable model file ({err})") from None
-        if not isinstance(blob, dict) or blob.get("format") != "executive.gqcnn/1":
-            raise ModelFileError(f"{path}: not a GQ-CNN model file")
+        blob = read_model_file(path, "executive.gqcnn/1", "GQ-CNN", "executive grasp train")
         network = GQCNN()
         try:
             network.load_state_dict(blob["state"])

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..classify import ModelFileError
+from ..classify import ModelFileError, read_model_file
 from .crops import crop_width_px, grasp_crop
 from .gp import CorrectionGP, GoodBadGP, ScoreGP, corrected_grasp, nearest_candidate
 from .labels import LabelFrame, read_frame, read_labels
@@ -174,13 +174,9 @@ class PreferenceModel:
         """Read a model written by ``save`` and refit its GPs. Raises ModelFileError naming the
         file when it is missing, unreadable or not a preference model."""
         path = Path(path)
-        if not path.is_file():
-            raise ModelFileError(f"{path}: no such preference model (make it with "
-                                 "`executive train preference --labels FILE`)")
+        blob = read_model_file(path, FORMAT, "preference",
+                               "executive train preference --labels FILE")
         try:
-            blob = torch.load(path, map_location="cpu", weights_only=True)
-            if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-                raise ModelFileError(f"{path}: not a preference model file")
             v = blob["vae"]
             network = CropVAE(int(v["latent_dim"]))
             network.load_state_dict(v["state"])
@@ -190,9 +186,7 @@ class PreferenceModel:
             lab = LabelledLatents(*(blob["labelled"][k].numpy() for k in (
                 "latents", "good", "score", "correction")))
             return cls(vae, lab, str(blob.get("kernel", "rbf")), str(blob.get("source", "")))
-        except ModelFileError:
-            raise
-        except Exception as err:  # torch and the state dict raise many kinds
+        except Exception as err:  # the state dict and the arrays raise many kinds
             raise ModelFileError(f"{path}: not a readable preference model ({err})") from None
 
 

@@ -25,7 +25,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from ..classify import ModelFileError
+from ..classify import ModelFileError, read_model_file
 
 CROP_SHAPE = (4, 100, 100)
 """A crop: R, G, B, depth; 100 x 100 pixels, the grasp axis along the rows."""
@@ -199,15 +199,7 @@ class TrainedVAE:
         """Read a VAE written by ``save``. Raises ModelFileError naming the file when it is
         missing, unreadable or not a crop VAE."""
         path = Path(path)
-        if not path.is_file():
-            raise ModelFileError(f"{path}: no such model file (train it with "
-                                 "`executive train preference`)")
-        try:
-            blob = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as err:  # torch raises many kinds for a damaged file
-            raise ModelFileError(f"{path}: not a readable model file ({err})") from None
-        if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-            raise ModelFileError(f"{path}: not a preference VAE model file")
+        blob = read_model_file(path, FORMAT, "preference VAE", "executive train vae")
         network = CropVAE(int(blob.get("latent_dim", LATENT_DIM)))
         try:
             network.load_state_dict(blob["state"])
