@@ -50,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status: 2 for bad input (a bad flag, which
     argparse reports naming it, or a bad mission, reality or log file), 0 after ``--help``."""
+    argv = _two_word_commands(list(sys.argv[1:] if argv is None else argv))
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as done:  # argparse has printed the usage error or the help
@@ -70,6 +71,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         Console().print(args.table(outcome))
     return 0
+
+
+def _two_word_commands(argv: list[str]) -> list[str]:
+    """Return ``argv`` with ``diagnose check`` read as the one command that parses it."""
+    from .commands.diagnosis import CHECK_COMMAND
+
+    first = next((i for i, word in enumerate(argv) if not word.startswith("-")), None)
+    if first is not None and argv[first:first + 2] == ["diagnose", "check"]:
+        return [*argv[:first], CHECK_COMMAND, *argv[first + 2:]]
+    return argv
 
 
 if __name__ == "__main__":

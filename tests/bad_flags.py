@@ -191,6 +191,7 @@ PATH_KINDS = {
     ("bench", "preference", "--cache"): "out_folder", ("bench", "preference", "--sizes"): "sizes",
     ("diagnose", "--real"): "in_folder", ("diagnose", "--sim"): "in_folder",
     ("diagnose", "--out"): "out_folder", ("collect", "--out"): "out_folder",
+    ("diagnose-check", "--out"): "out_file",
     ("label", "scene"): "scene", ("label", "--labels"): "out_file",
     ("label", "--intrinsics"): "intrinsics", ("label", "--rgb"): "in_file",
     ("label", "--camera-pose"): "in_file",
@@ -198,7 +199,7 @@ PATH_KINDS = {
 """The kind of each flag that names a file, a folder or a frame's intrinsics."""
 
 OTHER_KINDS = {"--reality": "reality", "--sim-reality": "reality", "--inject": "inject",
-               "--policies": "names", "--conditions": "names"}
+               "--policies": "names", "--conditions": "names", "--candidates": "effects"}
 """The kind of a flag by its name alone, in every command that has it."""
 
 UNCHECKED = {("grasp", "dataset", "--ray"): "an address is known bad only once Ray is reached",
@@ -340,6 +341,8 @@ def bad_values(kind: str, place: Place) -> st.SearchStrategy[str]:
                                    "grasp.miss:2", "grasp.miss:nan", "grasp.miss@abc", "@1",
                                    ":0.5"]),
         "names": st.sampled_from([",", "nope", "dexnet_mm,nope", " , ", "PCA!"]),
+        "effects": st.sampled_from([",", " , ", "nope", "head_tilt", "all,nope", ":X",
+                                    "no_such_module_here:Glare", "executive:Effect"]),
     }
     return strategies[kind]
 

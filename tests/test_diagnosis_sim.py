@@ -38,7 +38,7 @@ def test_diagnose_simulates_the_mission_once_on_its_own_seeds(one_box, cache, tm
     collect = sim_module.collect
     monkeypatch.setattr(sim_module, "collect", lambda *a, **k: calls.append(a) or collect(*a, **k))
     args = ["diagnose", "--real", str(real), "--mission", str(mission), "--sim-trials", "1",
-            "--json", "--out"]
+            "--where-only", "--json", "--out"]
     assert main([*args, str(tmp_path / "first")]) == 0
     assert main([*args, str(tmp_path / "second")]) == 0
     assert len(calls) == 1  # the second diagnosis reused the first one's simulation
@@ -67,7 +67,7 @@ def test_seed_and_truth_in_the_real_logs_change_nothing(one_box, cache, tmp_path
     for folder in (real, altered):
         out = tmp_path / folder.name / "report"
         assert main(["diagnose", "--real", str(folder), "--mission", str(mission),
-                     "--sim-trials", "1", "--json", "--out", str(out)]) == 0
+                     "--sim-trials", "1", "--where-only", "--json", "--out", str(out)]) == 0
         reports.append((out / "report.json").read_bytes())
     assert reports[0] == reports[1]
     assert len(list((cache / "sim").iterdir())) == 1  # both used the one drawn simulation
@@ -85,7 +85,7 @@ def test_an_observed_scene_is_rebuilt_where_the_robot_saw_it(one_box, tmp_path, 
     assert abs(x - true["position"][0]) < 0.03 and abs(y - true["position"][1]) < 0.03
     monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
     assert main(["diagnose", "--real", str(real), "--mission", str(mission), "--scenes",
-                 "observed", "--json"]) == 0
+                 "observed", "--where-only", "--json"]) == 0
     (folder,) = (tmp_path / "cache" / "sim").iterdir()
     sim_scene = json.loads(next((folder / TRUTH_DIR).iterdir()).read_text())["scene"]
     assert [o["object"] for o in sim_scene] == [object_id]

@@ -2,7 +2,8 @@
 matplotlib and embedded as PNG, no file or network fetched.
 
 It shows the gap stages, each stage's success rate real against sim with intervals, the
-histograms of the most divergent signals for both sides, and the stage table.
+histograms of the most divergent signals for sim, real and sim plus the best candidate, the
+candidates' ranking, the gap before against after, and the stage table.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from ..record.log_reader import TrialRecord  # noqa: E402
 from .where import signal_values, wilson_interval  # noqa: E402
 
 TOP_SIGNALS = 6
-REAL_COLOUR, SIM_COLOUR = "#c0392b", "#2c7fb8"
+REAL_COLOUR, SIM_COLOUR, BEST_COLOUR = "#c0392b", "#2c7fb8", "#27ae60"
 
 
 def _png(figure: plt.Figure) -> str:
@@ -71,20 +72,77 @@ def most_divergent(report: dict, count: int = TOP_SIGNALS) -> list[tuple[str, st
 
 
 def signal_plot(stage: str, name: str, entry: dict, real: Sequence[TrialRecord],
-                sim: Sequence[TrialRecord]) -> str:
-    """Return the histograms of one signal for real and sim."""
+                sim: Sequence[TrialRecord], best: Sequence[TrialRecord] = ()) -> str:
+    """Return the histograms of one signal for real, sim and (when ``best`` trials are given)
+    sim plus the best candidate."""
+    sides = [("sim", sim, SIM_COLOUR), ("real", real, REAL_COLOUR)]
+    if best:
+        sides.append(("sim + best", best, BEST_COLOUR))
     values = {side: np.concatenate(signal_values(trials, stage).get(name, [np.array([])]))
-              for side, trials in (("real", real), ("sim", sim))}
+              for side, trials, _ in sides}
     figure, axes = plt.subplots(figsize=(4.2, 2.8))
     both = np.concatenate(list(values.values()))
     bins = np.histogram_bin_edges(both, bins=20) if both.size else 10
-    for side, colour in (("sim", SIM_COLOUR), ("real", REAL_COLOUR)):
-        axes.hist(values[side], bins=bins, alpha=0.55, color=colour, density=True,
-                  label=f"{side} ({values[side].size})")
+    for side, _, colour in sides:
+        if values[side].size:
+            axes.hist(values[side], bins=bins, alpha=0.5, color=colour, density=True,
+                      label=f"{side} ({values[side].size})")
     axes.set_title(f"{stage}: {name}\nenergy {entry['statistic']:.3g}, "
                    f"p adj {entry.get('p_adjusted', float('nan')):.3g}", fontsize=9)
     axes.legend(fontsize=8)
     return _png(figure)
+
+
+def ranking_table(report: dict) -> str:
+    """Return the candidates' ranking as HTML: effect, fitted parameters with intervals, and
+    held-out closure."""
+    rows = []
+    for entry in report.get("ranking", []):
+        params = "; ".join(f"{html.escape(k)} = {v:.3g} [{lo:.3g}, {hi:.3g}]"
+                           for (k, v), (lo, hi) in zip(entry["params"].items(),
+                                                       entry["interval"].values(), strict=True))
+        closure = entry["closure_heldout"]
+        shown = "-" if closure is None or not np.isfinite(closure) else f"{closure:.0%}"
+        rows.append(f"<tr><td>{html.escape(entry['effect'])}</td><td>{params}</td>"
+                    f"<td>{shown}</td></tr>")
+    return ('<table id="ranking"><tr><th>candidate</th><th>fitted (95% interval)</th>'
+            "<th>held-out closure</th></tr>" + "".join(rows) + "</table>")
+
+
+def before_after_plot(report: dict) -> str:
+    """Return the held-out gap before and after the best model, overall and per stage."""
+    before, after = report["gap_before_by_stage"], report["gap_after_by_stage"]
+    stages = ["overall", *before]
+    b = [report["gap_before"], *before.values()]
+    a = [report["gap_after"], *(after.get(st, 0.0) for st in before)]
+    figure, axes = plt.subplots(figsize=(6, 3))
+    x = np.arange(len(stages))
+    axes.bar(x - 0.18, b, width=0.36, color=SIM_COLOUR, label="sim (before)")
+    axes.bar(x + 0.18, a, width=0.36, color=BEST_COLOUR, label="sim + best (after)")
+    axes.set_xticks(x, stages, rotation=20)
+    axes.set_ylabel("held-out gap")
+    axes.axhline(0, color="black", linewidth=0.6)
+    axes.legend(fontsize=8)
+    return _png(figure)
+
+
+def which_section(report: dict) -> str:
+    """Return the page's which-and-how-far section."""
+    if report.get("which", "run") != "run":
+        return f'<h2>Which effect</h2><p id="which">{html.escape(report["which"])}.</p>'
+    best = report["best"]
+    if best is None or report["unexplained"]:
+        residual = ", ".join(report["residual_signals"]) or "none"
+        said = (f"<strong>Unexplained</strong> by every candidate; still disagreeing: "
+                f"{html.escape(residual)}.")
+    else:
+        members = [best] if isinstance(best, dict) else best
+        said = "Best: <strong>" + " + ".join(html.escape(m["effect"]) for m in members) + \
+            f"</strong>, closing {report['closure_heldout']:.0%} of the held-out gap."
+    return (f'<h2>Which effect</h2><p id="which">{said} Gap on the held-out trials: '
+            f"{report['gap_before']:.1f} before, {report['gap_after']:.1f} after.</p>"
+            f'<div id="before-after">{before_after_plot(report)}</div>'
+            f"<h3>Candidates</h3>{ranking_table(report)}")
 
 
 def stage_table(report: dict) -> str:
@@ -103,11 +161,13 @@ def stage_table(report: dict) -> str:
 
 
 def write_html(report: dict, real: Sequence[TrialRecord], sim: Sequence[TrialRecord],
-               path: str | Path) -> Path:
-    """Write report.html for ``report`` (from ``where.compare``) to ``path``; return it."""
+               path: str | Path, best: Sequence[TrialRecord] = ()) -> Path:
+    """Write report.html for ``report`` (from ``pipeline.diagnose``, or ``where.compare``
+    alone) to ``path``, ``best`` being trials of the sim plus the best candidate; return it."""
     gaps = ", ".join(report["gap_stages"]) or "none"
-    signals = "".join(signal_plot(stage, name, entry, real, sim)
+    signals = "".join(signal_plot(stage, name, entry, real, sim, best)
                       for stage, name, entry in most_divergent(report))
+    which = which_section(report) if "which" in report else ""
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Sim-to-real diagnosis</title>
 <style>
@@ -123,6 +183,7 @@ Gap stages, the first to diverge first: <strong id="gaps">{html.escape(gaps)}</s
 <div id="rates">{rates_plot(report)}</div>
 <h2>The most divergent signals</h2>
 <div id="signals">{signals}</div>
+{which}
 <h2>Stages</h2>
 {stage_table(report)}
 </body></html>

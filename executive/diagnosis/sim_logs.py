@@ -30,11 +30,19 @@ def cache_root() -> Path:
     return Path(os.environ.get(CACHE_ENV) or Path.home() / ".cache" / "executive")
 
 
+ANALYSIS_ONLY = ("cli.py", "commands", "experiments", "labelling", "training", "diagnosis")
+"""Parts of the package that read logs or train models but never change what a simulated
+mission does; ``diagnosis/collect.py``, which runs the missions, is the exception."""
+
+
 def code_version() -> str:
-    """Return a digest of the package's source and model files: what a simulation's output
-    depends on."""
+    """Return a digest of the package's source and model files that a simulation's output
+    depends on (everything but ANALYSIS_ONLY), so editing the analysis keeps the cache."""
     digest = hashlib.sha256()
     for path in sorted(PACKAGE.rglob("*")):
+        relative = path.relative_to(PACKAGE)
+        if relative.parts[0] in ANALYSIS_ONLY and relative != Path("diagnosis/collect.py"):
+            continue
         if path.suffix in (".py", ".pt", ".yaml") and "__pycache__" not in path.parts:
             digest.update(str(path.relative_to(PACKAGE)).encode())
             digest.update(path.read_bytes())

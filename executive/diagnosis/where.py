@@ -24,6 +24,8 @@ REFINE_BELOW = 0.01
 """A test whose first p-value falls below this is run again with enough permutations that its
 p-value can clear the Holm threshold (``refined_permutations``)."""
 MAX_PERMUTATIONS = 50_000
+DURATION = "duration_s"
+"""The stage's duration on the robot's clock (the record's ``sim_s``), compared as a signal."""
 MIN_VALUES = 5
 """A signal seen fewer times than this on either side is not tested."""
 
@@ -54,14 +56,15 @@ def stage_counts(trials: Sequence[TrialRecord], stage: str) -> StageCounts:
 
 
 def signal_values(trials: Sequence[TrialRecord], stage: str) -> dict[str, list[np.ndarray]]:
-    """Return, per signal of ``stage`` (a list signal's components as ``name[i]``), the values
-    each trial recorded: one array per trial."""
+    """Return, per signal of ``stage`` (a list signal's components as ``name[i]``, the stage's
+    duration as DURATION), the values each trial recorded: one array per trial."""
     per_signal: dict[str, list[list[float]]] = {}
     for index, trial in enumerate(trials):
         for r in trial.records:
             if r["stage"] != stage:
                 continue
-            for name, value in _scalars(r.get("signals") or {}):
+            signals = {**(r.get("signals") or {}), DURATION: r.get("sim_s")}
+            for name, value in _scalars(signals):
                 per_signal.setdefault(name, [[] for _ in trials])[index].append(value)
     return {name: [np.array(v, dtype=float) for v in values]
             for name, values in per_signal.items()}
@@ -150,11 +153,13 @@ def holm(p_values: Sequence[float]) -> list[float]:
 
 
 def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Sequence[str],
-            seed: int = 0, permutations: int = PERMUTATIONS, alpha: float = ALPHA) -> dict:
+            seed: int = 0, permutations: int = PERMUTATIONS, alpha: float = ALPHA,
+            refine: bool = True) -> dict:
     """Return the stage-by-stage comparison: ``stages`` (name -> sim_rate, real_rate, ci on
     real_rate - sim_rate, rate_p, signals {name: statistic, p_value, p_adjusted}) and
     ``gap_stages``, the stages with a significant difference after Holm's adjustment over
-    every test: the first to diverge along the chain first, then by adjusted p-value."""
+    every test: the first to diverge along the chain first, then by adjusted p-value. With
+    ``refine`` off, no test is run again with more permutations."""
     rng = np.random.default_rng(seed)
     out: dict[str, dict] = {}
     tests: list[tuple[str, str | None, float]] = []
@@ -189,7 +194,7 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
     many = refined_permutations(len(tests), alpha)
     for index, statistic, a, b in rerun:
         stage, name, p = tests[index]
-        if p < REFINE_BELOW and many > permutations:
+        if refine and p < REFINE_BELOW and many > permutations:
             _, p = trial_permutation_p(statistic, a, b, rng, many)
             tests[index] = (stage, name, p)
             target = out[stage] if name is None else out[stage]["signals"][name]

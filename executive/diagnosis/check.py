@@ -1,0 +1,229 @@
+"""``diagnose check``: the diagnosis run blind on data whose effect is withheld, and scored.
+
+Each case draws its effects' parameters uniformly from their priors, makes "real" trials with
+them, and hands the diagnosis nothing but those trials, the sim and the candidate library. The
+case's truth is only used afterwards, to score:
+
+- **stage**: the first of ``gap_stages`` against ``STAGE_OF[effect]``, the stage where the
+  effect first acts along the chain (for two effects, the earlier of theirs);
+- **top-1**: the best candidate is the true effect (for two effects, the best is the true pair);
+- **magnitude error**: |fitted - true| / prior width, the worst parameter, when top-1 is right;
+- **closure**: the held-out closure of the best model;
+- **null false alarms**: null cases (real is the sim) where any gap stage is named;
+- **out of library**: the stage named, and the case called unexplained or closed by under half.
+
+A case is **detectable** when "where" names a gap at all; cases below that are counted apart,
+never dropped silently (``undetectable``), and left out of the stage, top-1, magnitude and
+closure scores.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .bank import Run, Simulator
+from .candidates import Candidate, resolve_candidates
+from .pipeline import diagnose
+
+HALF = 0.5
+REAL_SEED_BASE = 20_000
+"""Real trials of case i are on seeds REAL_SEED_BASE + 1000 i + t: away from the sim's."""
+
+STAGE_OF = {
+    "depth_noise": "perceive", "camera_extrinsic_error": "perceive",
+    "head_tilt_bias": "perceive", "lighting": "perceive", "joint_error": "perceive",
+    "latency": "perceive", "base_motion_error": "align", "wheel_slip": "align",
+    "arm_height_error": "grasp", "jaw_arc": "grasp", "jaw_delay": "grasp",
+    "friction_scale": "grasp", "grip_force": "verify", "object_mass": "verify",
+    "arm_sag": "verify", "pad_wear": "transport",
+}
+"""Where each built-in effect first acts along the mission's chain: the stage a right
+diagnosis names first. Sensing effects and head joints act on the first survey; base motion on
+the approach, which the close view measures; the arm's height and the jaws on the grasp; load
+and grip on the lift; pad friction on the carry, where the held object turns and slips."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One blind case: its kind and the effects that make its real data."""
+
+    kind: str
+    effects: tuple[str, ...] = ()
+
+
+@dataclass
+class Suite:
+    """A check suite: the world it runs in and its cases."""
+
+    name: str
+    simulator: Simulator
+    candidates: list[Candidate]
+    cases: list[Case]
+    stage_of: dict[str, str]
+    real_trials: int = 10
+    sim_trials: int = 10
+    sim_seed: int = 1_000_000
+    effect_classes: dict[str, type] = field(default_factory=dict)
+
+
+def draw_params(cls: type, rng: np.random.Generator) -> dict[str, float]:
+    """Return parameters drawn uniformly from the effect's prior."""
+    return {name: round(float(rng.uniform(lo, hi)), 6) for name, (lo, hi) in cls.prior.items()}
+
+
+def run_case(suite: Suite, index: int, case: Case, base, base_seeds, seed: int) -> dict:
+    """Return the scored result of one case."""
+    from ..world.reality import resolve_effect
+
+    rng = np.random.default_rng([seed, index])
+    truth = [(name, draw_params(resolve_effect(name), rng)) for name in case.effects]
+    extras = tuple((name, tuple(params.items())) for name, params in truth)
+    runs: list[Run] = [(extras, REAL_SEED_BASE + 1000 * index + t)
+                       for t in range(suite.real_trials)]
+    real = suite.simulator.simulate(runs, f"case {index + 1}: real")
+    stages = base[0].stages
+    report = diagnose(real, base, stages, seed=seed, simulator=suite.simulator,
+                      base=base, base_seeds=base_seeds, candidates=suite.candidates).report
+    return score_case(suite, stages, case, truth, report)
+
+
+def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tuple[str, dict]],
+               report: dict) -> dict:
+    """Return what the diagnosis said about one case, scored against its truth."""
+    named = report["gap_stages"]
+    out = {"kind": case.kind, "effects": [{"effect": n, "params": p} for n, p in truth],
+           "gap_stages": named, "detectable": bool(named), "unexplained": report["unexplained"],
+           "best": report["best"], "closure_heldout": report.get("closure_heldout"),
+           "gap_before": report["gap_before"], "gap_after": report["gap_after"]}
+    if case.kind == "null":
+        out["false_alarm"] = bool(named)
+        return out
+    expected = [suite.stage_of.get(n) for n, _ in truth]
+    chain = [s for s in stages if s in expected]
+    out["expected_stage"] = chain[0] if chain else None
+    out["stage_right"] = bool(named) and named[0] == out["expected_stage"]
+    best = report["best"]
+    members = [] if best is None else ([best] if isinstance(best, dict) else best)
+    out["best_effects"] = [m["effect"] for m in members]
+    if case.kind == "outside":
+        closure = report.get("closure_heldout")
+        out["called_unexplained_or_low"] = bool(report["unexplained"] or best is None
+                                                or not (closure or 0) >= HALF)
+        return out
+    out["top1_right"] = sorted(out["best_effects"]) == sorted(n for n, _ in truth)
+    if out["top1_right"]:
+        errors = []
+        for member in members:
+            true = dict(truth)[member["effect"]]
+            prior = suite.effect_classes[member["effect"]].prior
+            errors += [abs(member["params"][k] - true[k]) / (hi - lo)
+                       for k, (lo, hi) in prior.items() if hi > lo]
+        out["magnitude_error"] = max(errors) if errors else 0.0
+    return out
+
+
+def run_suite(suite: Suite, seed: int = 0,
+              progress: Callable[[int, int], None] | None = None) -> dict:
+    """Return the suite's cases and scores."""
+    base_seeds = [suite.sim_seed + i for i in range(suite.sim_trials)]
+    base = suite.simulator.simulate([((), s) for s in base_seeds], "sim")
+    cases = []
+    for index, case in enumerate(suite.cases):
+        cases.append(run_case(suite, index, case, base, base_seeds, seed))
+        if progress is not None:
+            progress(index + 1, len(suite.cases))
+    return {"suite": suite.name, "cases": cases, **scores(cases)}
+
+
+def scores(cases: Sequence[dict]) -> dict:
+    """Return the suite's scores (NaN where no case counts towards one)."""
+    def rate(values: list[bool]) -> float:
+        return float(np.mean(values)) if values else float("nan")
+
+    def median(values: list[float]) -> float:
+        return float(np.median(values)) if values else float("nan")
+
+    seen = [c for c in cases if c["kind"] != "null" and c["detectable"]]
+    library = [c for c in seen if c["kind"] != "outside"]
+    return {
+        "stage_accuracy": rate([c["stage_right"] for c in seen]),
+        "top1_accuracy": rate([c["top1_right"] for c in library]),
+        "median_magnitude_error": median([c["magnitude_error"] for c in library
+                                          if "magnitude_error" in c]),
+        "median_closure_heldout": median([c["closure_heldout"] for c in library
+                                          if c["closure_heldout"] is not None
+                                          and np.isfinite(c["closure_heldout"])]),
+        "null_false_alarm_rate": rate([c["false_alarm"] for c in cases if c["kind"] == "null"]),
+        "out_of_library": [{"effects": [e["effect"] for e in c["effects"]],
+                            "stage_named": c["gap_stages"][0] if c["gap_stages"] else None,
+                            "stage_right": c["stage_right"],
+                            "called_unexplained_or_low": c["called_unexplained_or_low"]}
+                           for c in cases if c["kind"] == "outside"],
+        "out_of_library_rate": rate([c["stage_right"] and c["called_unexplained_or_low"]
+                                     for c in cases if c["kind"] == "outside"
+                                     and c["detectable"]]),
+        "case_count": len(cases),
+        "undetectable": sum(1 for c in cases if c["kind"] != "null" and not c["detectable"]),
+    }
+
+
+def quick_suite() -> Suite:
+    """Return the quick suite: the synthetic robot (seconds, no physics), its eight effects as
+    the library, each withheld once, one effect the sim has at another size, two pairs, an
+    effect outside the library twice, and four null cases."""
+    from . import synthetic as sy
+
+    names = [sy.type_name(c) for c in sy.LIBRARY]
+    depth = sy.type_name(sy.SyntheticDepthNoise)
+    sim = sy.SyntheticSimulator([(depth, {"sigma_mm": 1.0})])
+    glare = sy.type_name(sy.SyntheticGlare)
+    cases = [Case("absent", (n,)) for n in names if n != depth]
+    cases += [Case("magnitude", (depth,)),
+              Case("pair", (sy.type_name(sy.SyntheticTilt), sy.type_name(sy.SyntheticDrift))),
+              Case("pair", (sy.type_name(sy.SyntheticLighting),
+                            sy.type_name(sy.SyntheticPadWear))),
+              Case("outside", (glare,)), Case("outside", (glare,))]
+    cases += [Case("null")] * 4
+    classes = {sy.type_name(c): c for c in (*sy.LIBRARY, sy.SyntheticGlare)}
+    stage_of = {sy.type_name(c): sy.STAGE_OF[c.name] for c in (*sy.LIBRARY, sy.SyntheticGlare)}
+    return Suite("quick", sim, resolve_candidates(names), cases, stage_of,
+                 effect_classes=classes)
+
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+DEFAULT_MISSION = EXAMPLES / "missions" / "three_objects.yaml"
+OUTSIDE_EFFECT = "specular_dropout:SpecularDropout"
+"""An effect written outside the project (``examples/effects``), unknown to the library."""
+
+
+def default_suite(workers: int = 1, mission: str | None = None) -> Suite:
+    """Return the default suite: whole missions of ``three_objects`` in the ``hsr`` sim, every
+    built-in effect as a candidate; cases over perception, motion, grasping and transport,
+    effects the sim lacks and effects it has at another size, a pair, an effect outside the
+    library (``examples/effects``, put on the path as a user would with PYTHONPATH) and null
+    cases."""
+    import sys
+
+    from ..mission import load_mission
+    from ..world.effects import BUILTIN
+    from ..world.reality import reality_path, resolve_effect
+    from .bank import MissionSimulator
+
+    mission_path = str(mission or DEFAULT_MISSION)
+    load_mission(mission_path)
+    if str(EXAMPLES / "effects") not in sys.path:
+        sys.path.insert(0, str(EXAMPLES / "effects"))
+    realities = (str(reality_path("hsr")),)
+    cases = [Case("absent", (n,)) for n in (
+        "head_tilt_bias", "lighting", "wheel_slip", "latency", "jaw_delay", "grip_force",
+        "pad_wear", "object_mass")]
+    cases += [Case("magnitude", (n,)) for n in ("depth_noise", "arm_height_error")]
+    cases += [Case("pair", ("head_tilt_bias", "pad_wear")), Case("outside", (OUTSIDE_EFFECT,))]
+    cases += [Case("null")] * 2
+    return Suite("default", MissionSimulator(mission_path, realities, workers),
+                 resolve_candidates("all"), cases, {**STAGE_OF, OUTSIDE_EFFECT: "perceive"},
+                 effect_classes={**BUILTIN, OUTSIDE_EFFECT: resolve_effect(OUTSIDE_EFFECT)})
