@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench bench-diagnosis guard guard-record fuzz soak clean
+.PHONY: run test lint bench bench-diagnosis bench-check guard guard-record fuzz soak clean
 
 $(STAMP): pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -30,10 +30,14 @@ bench: $(STAMP)
 	$(BIN)/executive bench grasp --policies dexnet_mm,dexnet4,pca --attempts 5 --workers 2
 	$(BIN)/executive grasp agreement --heaps 16 --grasps 8 --workers 2
 	$(MAKE) bench-diagnosis
+	$(MAKE) bench-check
 
 # The diagnosis's worked example (docs/diagnosis.md): three kinds of "real" data against one
-# simulation of the hsr reality, which the second and third diagnoses reuse. About 10 minutes.
+# simulation of the hsr reality and one bank of every built-in candidate, both kept in
+# DIAG_CACHE (keyed by the code version) and reused by the later diagnoses and bench-check.
+# The bank takes about an hour on 2 cores the first time; the rest about 15 minutes.
 DIAG_OUT := out/diagnosis
+DIAG_CACHE := out/diagnosis-cache
 DIAG_MISSION := examples/missions/three_objects.yaml
 bench-diagnosis: $(STAMP)
 	rm -rf $(DIAG_OUT)
@@ -44,10 +48,17 @@ bench-diagnosis: $(STAMP)
 	$(BIN)/executive collect $(DIAG_MISSION) --reality hsr --trials 10 --seed 101 \
 		--out $(DIAG_OUT)/real_null --workers 2
 	for case in tilt pads null; do \
-		EXECUTIVE_CACHE=$(DIAG_OUT)/cache $(BIN)/executive diagnose --real $(DIAG_OUT)/real_$$case \
+		EXECUTIVE_CACHE=$(DIAG_CACHE) $(BIN)/executive diagnose --real $(DIAG_OUT)/real_$$case \
 			--mission $(DIAG_MISSION) --sim-trials 10 --workers 2 --out $(DIAG_OUT)/report_$$case \
 			|| exit 1; \
 	done
+
+# The diagnosis scored blind on data whose effect is withheld (docs/diagnosis.md), on the
+# same bank as bench-diagnosis.
+bench-check: $(STAMP)
+	mkdir -p $(DIAG_OUT)
+	EXECUTIVE_CACHE=$(DIAG_CACHE) $(BIN)/executive diagnose check --suite default --workers 2 \
+		--out $(DIAG_OUT)/check.json
 
 # The behaviour guard (guard/run.py): structural changes leave every case's outputs as recorded.
 # About 45 minutes on 2 cores.

@@ -147,13 +147,11 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
     which: dict = {}
     if candidates and mission is not None:
         from ..diagnosis.bank import MissionSimulator
-        from ..diagnosis.sim_logs import SIM_SEED_BASE, sim_logs
 
-        base_seeds = [SIM_SEED_BASE + i for i in range(drawn_trials)]
-        base = read_logs(sim_logs(args.mission, realities, drawn_trials,
-                                  workers=args.workers)).trials
-        which = {"simulator": MissionSimulator(args.mission, realities, args.workers),
-                 "base": base, "base_seeds": base_seeds, "candidates": candidates}
+        simulator = MissionSimulator(args.mission, realities, args.workers)
+        base, base_seeds = simulator.plain(drawn_trials)
+        which = {"simulator": simulator, "base": base, "base_seeds": base_seeds,
+                 "candidates": candidates}
     result = diagnose(real.trials, sim.trials, stages, seed=args.seed, **which)
     report = result.report
     if candidates and mission is None:
@@ -295,10 +293,20 @@ def cmd_check(args: argparse.Namespace) -> dict:
         if problem:
             raise ConfigError([Problem("<command line>", 0, 0, "--out", problem)])
     suite = quick_suite() if args.suite == "quick" else default_suite(args.workers)
+    total = min(args.limit or len(suite.cases), len(suite.cases))
+    partial = Path(args.out).with_suffix(".cases.jsonl") if args.out else None
+    if partial is not None:
+        partial.write_text("")
+
+    def step(done: int, _total: int, case: dict) -> None:
+        bar.update(job, completed=done)
+        if partial is not None:  # each case kept as it comes: a stopped run loses none
+            with partial.open("a") as f:
+                f.write(json.dumps(_json_safe(case)) + "\n")
+
     with Progress(console=Console(stderr=True), transient=True) as bar:
-        job = bar.add_task(f"{suite.name} suite: cases", total=len(suite.cases))
-        result = run_suite(suite, seed=args.seed,
-                           progress=lambda done, total: bar.update(job, completed=done))
+        job = bar.add_task(f"{suite.name} suite: cases", total=total)
+        result = run_suite(suite, seed=args.seed, limit=args.limit, progress=step)
     if args.out:
         Path(args.out).write_text(json.dumps(_json_safe(result), indent=2))
     return _json_safe(result)
@@ -311,7 +319,8 @@ def _table_check(result: dict) -> Table:
         return f"{value:.0%}" if percent else f"{value:.3f}"
 
     table = Table(title=f"diagnose check, {result['suite']} suite: {result['case_count']} "
-                  f"cases ({result['undetectable']} below detection); stage "
+                  f"of {result['of_cases']} cases ({result['undetectable']} below detection); "
+                  f"stage "
                   f"{shown(result['stage_accuracy'])}, "
                   f"top-1 {shown(result['top1_accuracy'])}, magnitude error "
                   f"{shown(result['median_magnitude_error'])}, closure "
@@ -355,6 +364,8 @@ def add_check_parser(commands: argparse._SubParsersAction) -> None:
                        "hours); quick: the synthetic robot (seconds)")
     check.add_argument("--workers", type=positive_int, default=1)
     check.add_argument("--seed", type=seed, default=0, help="seed of the drawn magnitudes")
-    check.add_argument("--out", help="file for the result as JSON")
+    check.add_argument("--out", help="file for the result as JSON (each case is also "
+                       "appended to OUT's .cases.jsonl as it comes)")
+    check.add_argument("--limit", type=positive_int, help="run only the first N cases")
     check.add_argument("--json", action="store_true")
     check.set_defaults(handler=cmd_check, table=_table_check)

@@ -41,9 +41,12 @@ Run = tuple[tuple[Extra, ...], int]
 
 
 class Simulator(Protocol):
-    """What "which" needs of a simulator: trials of the sim with extra effects, one per run."""
+    """What "which" needs of a simulator: trials of the sim with extra effects, one per run,
+    and the plain sim's trials on its own seeds."""
 
     def simulate(self, runs: Sequence[Run], label: str) -> list[TrialRecord]: ...
+
+    def plain(self, trials: int) -> tuple[list[TrialRecord], list[int]]: ...
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,14 @@ class MissionSimulator:
                 digest.update(_plugin_source(type_name).encode())
         digest.update(json.dumps(runs).encode())
         return digest.hexdigest()[:20]
+
+    def plain(self, trials: int) -> tuple[list[TrialRecord], list[int]]:
+        """Return the plain sim's ``trials`` trials on the sim's seeds, and the seeds: the
+        drawn simulation ``diagnose`` compares with, simulated once and kept."""
+        from .sim_logs import SIM_SEED_BASE, sim_logs
+
+        folder = sim_logs(self.mission_path, self.realities, trials, workers=self.workers)
+        return read_logs(folder).trials, [SIM_SEED_BASE + i for i in range(trials)]
 
     def simulate(self, runs: Sequence[Run], label: str) -> list[TrialRecord]:
         """Return one trial per run, simulating the batch unless the cache holds it."""

@@ -6,7 +6,8 @@ case's truth is only used afterwards, to score:
 
 - **stage**: the first of ``gap_stages`` against ``STAGE_OF[effect]``, the stage where the
   effect first acts along the chain (for two effects, the earlier of theirs);
-- **top-1**: the best candidate is the true effect (for two effects, the best is the true pair);
+- **top-1**: the best candidate is the true effect (for two effects, the best is the true pair,
+  less a member whose stage "where" does not name: that one is below detection);
 - **magnitude error**: |fitted - true| / prior width, the worst parameter, when top-1 is right;
 - **closure**: the held-out closure of the best model;
 - **null false alarms**: null cases (real is the sim) where any gap stage is named;
@@ -66,7 +67,6 @@ class Suite:
     stage_of: dict[str, str]
     real_trials: int = 10
     sim_trials: int = 10
-    sim_seed: int = 1_000_000
     effect_classes: dict[str, type] = field(default_factory=dict)
 
 
@@ -114,7 +114,12 @@ def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tupl
         out["called_unexplained_or_low"] = bool(report["unexplained"] or best is None
                                                 or not (closure or 0) >= HALF)
         return out
-    out["top1_right"] = sorted(out["best_effects"]) == sorted(n for n, _ in truth)
+    # A member of a pair whose stage the data never show is below detection: the best is
+    # then right to name the other alone.
+    seen = [n for n, _ in truth if suite.stage_of.get(n) in named] if len(truth) > 1 \
+        else [n for n, _ in truth]
+    out["detected_effects"] = seen
+    out["top1_right"] = bool(seen) and sorted(out["best_effects"]) == sorted(seen)
     if out["top1_right"]:
         errors = []
         for member in members:
@@ -126,17 +131,19 @@ def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tupl
     return out
 
 
-def run_suite(suite: Suite, seed: int = 0,
-              progress: Callable[[int, int], None] | None = None) -> dict:
-    """Return the suite's cases and scores."""
-    base_seeds = [suite.sim_seed + i for i in range(suite.sim_trials)]
-    base = suite.simulator.simulate([((), s) for s in base_seeds], "sim")
+def run_suite(suite: Suite, seed: int = 0, limit: int | None = None,
+              progress: Callable[[int, int, dict], None] | None = None) -> dict:
+    """Return the suite's cases (the first ``limit`` of them) and scores; ``progress`` is
+    told each case's result as it comes."""
+    base, base_seeds = suite.simulator.plain(suite.sim_trials)
+    chosen = suite.cases[:limit] if limit else suite.cases
     cases = []
-    for index, case in enumerate(suite.cases):
+    for index, case in enumerate(chosen):
         cases.append(run_case(suite, index, case, base, base_seeds, seed))
         if progress is not None:
-            progress(index + 1, len(suite.cases))
-    return {"suite": suite.name, "cases": cases, **scores(cases)}
+            progress(index + 1, len(chosen), cases[-1])
+    return {"suite": suite.name, "cases": cases, "of_cases": len(suite.cases),
+            **scores(cases)}
 
 
 def scores(cases: Sequence[dict]) -> dict:
@@ -218,12 +225,13 @@ def default_suite(workers: int = 1, mission: str | None = None) -> Suite:
     if str(EXAMPLES / "effects") not in sys.path:
         sys.path.insert(0, str(EXAMPLES / "effects"))
     realities = (str(reality_path("hsr")),)
-    cases = [Case("absent", (n,)) for n in (
-        "head_tilt_bias", "lighting", "wheel_slip", "latency", "jaw_delay", "grip_force",
-        "pad_wear", "object_mass")]
-    cases += [Case("magnitude", (n,)) for n in ("depth_noise", "arm_height_error")]
-    cases += [Case("pair", ("head_tilt_bias", "pad_wear")), Case("outside", (OUTSIDE_EFFECT,))]
-    cases += [Case("null")] * 2
+    # Kinds interleaved, so that the first cases of a --limit run already span them.
+    cases = [Case("absent", ("head_tilt_bias",)), Case("absent", ("pad_wear",)),
+             Case("magnitude", ("depth_noise",)), Case("null"), Case("outside", (OUTSIDE_EFFECT,)),
+             Case("absent", ("latency",)), Case("absent", ("object_mass",)),
+             Case("pair", ("head_tilt_bias", "pad_wear")), Case("absent", ("lighting",)),
+             Case("magnitude", ("arm_height_error",)), Case("absent", ("wheel_slip",)),
+             Case("null"), Case("absent", ("jaw_delay",)), Case("absent", ("grip_force",))]
     return Suite("default", MissionSimulator(mission_path, realities, workers),
                  resolve_candidates("all"), cases, {**STAGE_OF, OUTSIDE_EFFECT: "perceive"},
                  effect_classes={**BUILTIN, OUTSIDE_EFFECT: resolve_effect(OUTSIDE_EFFECT)})

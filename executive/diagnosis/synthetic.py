@@ -25,6 +25,7 @@ from ..record.log_reader import TrialRecord
 from ..world.effects import Effect
 from ..world.reality import resolve_effect
 from .bank import Run
+from .sim_logs import SIM_SEED_BASE
 
 STAGES = ["perceive", "grasp", "verify", "transport"]
 OBJECTS = 3
@@ -167,6 +168,11 @@ class SyntheticSimulator:
 
     def __init__(self, sim_effects: Sequence[tuple[str, dict]] = ()) -> None:
         self.sim_effects = [(t, dict(p)) for t, p in sim_effects]
+
+    def plain(self, trials: int) -> tuple[list[TrialRecord], list[int]]:
+        """Return the plain sim's trials on seeds from SIM_SEED_BASE, and the seeds."""
+        seeds = [SIM_SEED_BASE + i for i in range(trials)]
+        return self.simulate([((), s) for s in seeds]), seeds
 
     def simulate(self, runs: Sequence[Run], label: str = "") -> list[TrialRecord]:
         """Return one trial per run."""

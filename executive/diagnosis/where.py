@@ -129,10 +129,30 @@ def _energy(real: list[np.ndarray], sim: list[np.ndarray]) -> float:
 
 
 def _rate_gap(real: list[tuple[int, int]], sim: list[tuple[int, int]]) -> float:
-    def rate(side):
-        n = sum(a for a, _ in side)
-        return sum(s for _, s in side) / n if n else 0.0
-    return abs(rate(real) - rate(sim))
+    """Return the two-proportion z of the sides' pooled rates (0 when either side has no
+    attempt or the pooled rate is 0 or 1). Studentised, so that a side with more attempts (a
+    later stage's failures bring retries) does not by itself look different under
+    permutation."""
+    x1, n1 = sum(s for _, s in real), sum(a for a, _ in real)
+    x2, n2 = sum(s for _, s in sim), sum(a for a, _ in sim)
+    if not n1 or not n2:
+        return 0.0
+    pooled = (x1 + x2) / (n1 + n2)
+    spread = pooled * (1 - pooled) * (1 / n1 + 1 / n2)
+    return abs(x1 / n1 - x2 / n2) / np.sqrt(spread) if spread > 0 else 0.0
+
+
+def fisher_p(real: StageCounts, sim: StageCounts) -> float:
+    """Return Fisher's exact two-sided p-value of the two sides' pooled successes and failures.
+
+    A stage's rate p-value is the larger of this and the trial permutation's. Trial
+    permutation holds when records cluster by trial but not when the sides' trials differ in
+    how many attempts they hold (a later stage's failures bring retries to every stage before
+    it); Fisher's test holds then but not under clustering. A gap is named only where both
+    agree."""
+    x1, n1 = int(real.successes.sum()), int(real.attempts.sum())
+    x2, n2 = int(sim.successes.sum()), int(sim.attempts.sum())
+    return float(stats.fisher_exact([[x1, n1 - x1], [x2, n2 - x2]]).pvalue)
 
 
 def refined_permutations(tests: int, alpha: float = ALPHA) -> int:
@@ -172,11 +192,10 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
                  "real_attempts": int(r.attempts.sum()), "sim_attempts": int(s.attempts.sum()),
                  "signals": {}}
         if r.attempts.sum() and s.attempts.sum():
-            _, p = trial_permutation_p(_rate_gap, list(zip(r.attempts, r.successes, strict=True)),
-                                       list(zip(s.attempts, s.successes, strict=True)), rng,
-                                       permutations)
             sides = (list(zip(r.attempts, r.successes, strict=True)),
                      list(zip(s.attempts, s.successes, strict=True)))
+            _, p = trial_permutation_p(_rate_gap, *sides, rng, permutations)
+            p = max(p, fisher_p(r, s))
             entry["rate_p"] = p
             rerun.append((len(tests), _rate_gap, *sides))
             tests.append((stage, None, p))
@@ -196,6 +215,8 @@ def compare(real: Sequence[TrialRecord], sim: Sequence[TrialRecord], stages: Seq
         stage, name, p = tests[index]
         if refine and p < REFINE_BELOW and many > permutations:
             _, p = trial_permutation_p(statistic, a, b, rng, many)
+            if name is None:
+                p = max(p, fisher_p(stage_counts(real, stage), stage_counts(sim, stage)))
             tests[index] = (stage, name, p)
             target = out[stage] if name is None else out[stage]["signals"][name]
             target["rate_p" if name is None else "p_value"] = p

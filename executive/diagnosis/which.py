@@ -28,7 +28,10 @@ half (2nd, 4th, ...). Everything a fit uses comes from the calibration half and 
 4. **Pairs.** When no single candidate closes half the gap, or the best still leaves a
    significant residual (below), the best ``PAIR_POOL`` are tried in pairs, their shifts and
    scatters added (the effects taken not to interact), fitted jointly, and each member's share
-   of the pair's closure given by its Shapley value.
+   of the pair's closure given by its Shapley value. Pairs are also tried when the best leaves
+   a stage's own gap more than half open. A pair replaces the best single candidate only when
+   it closes ``PAIR_GAIN`` more, or, closing no less, clears a significant residual or a stage
+   the single leaves open.
 5. **Unexplained.** When the best model closes less than half the held-out gap, or its
    held-out residual on any gap summary is significant
    (Welch's t on the mean and a Brown-Forsythe test on the spread, Holm-adjusted together),
@@ -65,6 +68,8 @@ spread, so 1 is typical)."""
 GRID_1D, GRID_ND = 201, 1024
 BOOTSTRAPS = 200
 PAIR_POOL = 4
+PAIR_GAIN = 0.1
+MIN_STAGE_GAP = 4.0
 HALF = 0.5
 
 
@@ -471,8 +476,10 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
         predictions[bank.candidate.type_name] = (unit_grid(surrogate.d), grid_prediction)
     fits.sort(key=lambda fc: -np.nan_to_num(fc[0].closure, nan=-np.inf))
     best: Fit | None = fits[0][0] if fits else None
+    stage_before = explainer.gap_by_stage()
     if best is not None and (not best.closure >= HALF
-                             or any(p < alpha for _, p in best.residual)):
+                             or any(p < alpha for _, p in best.residual)
+                             or _unclosed(best, stage_before)):
         pool = fits[:PAIR_POOL]
         for i in range(len(pool)):
             for k in range(i + 1, len(pool)):
@@ -483,7 +490,7 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
                                           (ca, cb), (grid_index(ga, fa.units[0]),
                                                      grid_index(gb, fb.units[0])))
                 pair.closure = _closure(before, pair.gap_after)
-                if pair.closure > np.nan_to_num(best.closure, nan=-np.inf):
+                if _pair_better(pair, best, alpha, stage_before):
                     half = (pair.closure - fa.closure - fb.closure) / 2
                     pair.shapley = [fa.closure + half, fb.closure + half]
                     best = pair
@@ -506,6 +513,28 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
         out["gap_after_by_stage"] = best.gap_after_by_stage
     out["closure_heldout"] = _closure(before, out["gap_after"])
     return out
+
+
+def _unclosed(fit: Fit, before: dict[str, float]) -> list[str]:
+    """Return the stages with a real held-out gap (over MIN_STAGE_GAP) that ``fit`` leaves
+    more than half open: a second effect at another stage, hidden in an overall closure
+    carried by a larger first one."""
+    return [stage for stage, gap in before.items()
+            if gap > MIN_STAGE_GAP and fit.gap_after_by_stage.get(stage, 0.0) > HALF * gap]
+
+
+def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float]) -> bool:
+    """Return whether a pair explains more than ``best``: it closes PAIR_GAIN more of the gap,
+    or, closing no less, it clears a significant residual or closes a stage that ``best``
+    leaves open. A second effect has to earn its place; otherwise the simpler model stands."""
+    closure = np.nan_to_num(best.closure, nan=-np.inf)
+    if pair.closure >= closure + PAIR_GAIN:
+        return True
+    if pair.closure < closure - 1e-3:
+        return False
+    left = any(p < alpha for _, p in best.residual)
+    cleared = not any(p < alpha for _, p in pair.residual)
+    return (left and cleared) or len(_unclosed(pair, before)) < len(_unclosed(best, before))
 
 
 def _closure(before: float, after: float) -> float:
