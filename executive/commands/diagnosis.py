@@ -286,13 +286,15 @@ def cmd_check(args: argparse.Namespace) -> dict:
     from rich.console import Console
     from rich.progress import Progress
 
-    from ..diagnosis.check import default_suite, quick_suite, run_suite
+    from ..diagnosis.check import default_suite, quick_suite, run_suite, small_suite
 
     if args.out:
         problem = output_file_problem(args.out)
         if problem:
             raise ConfigError([Problem("<command line>", 0, 0, "--out", problem)])
-    suite = quick_suite() if args.suite == "quick" else default_suite(args.workers)
+    suites = {"quick": lambda: quick_suite(), "small": lambda: small_suite(args.workers),
+              "default": lambda: default_suite(args.workers)}
+    suite = suites[args.suite]()
     total = min(args.limit or len(suite.cases), len(suite.cases))
     partial = Path(args.out).with_suffix(".cases.jsonl") if args.out else None
     if partial is not None:
@@ -359,9 +361,10 @@ def add_check_parser(commands: argparse._SubParsersAction) -> None:
     check = commands.add_parser(CHECK_COMMAND, prog="executive diagnose check",
                                 help="(run as `diagnose check`) the diagnosis run blind on data "
                                 "whose effect is withheld, and scored")
-    check.add_argument("--suite", choices=("default", "quick"), default="default",
+    check.add_argument("--suite", choices=("default", "small", "quick"), default="default",
                        help="default: whole missions, every built-in candidate (a benchmark, "
-                       "hours); quick: the synthetic robot (seconds)")
+                       "hours); small: whole missions, six candidates, nine cases; quick: "
+                       "the synthetic robot (seconds)")
     check.add_argument("--workers", type=positive_int, default=1)
     check.add_argument("--seed", type=seed, default=0, help="seed of the drawn magnitudes")
     check.add_argument("--out", help="file for the result as JSON (each case is also "

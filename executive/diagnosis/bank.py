@@ -10,7 +10,7 @@ trial, not scene-to-scene variety (common random numbers).
 
 Banks are kept in the cache, keyed by the code version, the mission and sim reality files, the
 candidate (and its module's source, for a plugin) and the design, and reused by every later
-diagnosis of that mission.
+diagnosis of that mission. A stopped build resumes: runs already finished are kept.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from scipy.stats import qmc
 from ..record.log_reader import TrialRecord, read_logs
 from ..world.reality import load_reality
 from .candidates import Candidate, type_name_of
-from .collect import TRUTH_DIR, CollectTask, collect_one
+from .collect import TRUTH_DIR, CollectTask, collect_one, trial_name
 from .sim_logs import cache_root, code_version
 
 Extra = tuple[str, tuple[tuple[str, float], ...]]
@@ -136,6 +136,8 @@ class MissionSimulator:
             (folder / TRUTH_DIR).mkdir(exist_ok=True)
             tasks = []
             for index, (extras, seed) in enumerate(runs, start=1):
+                if (folder / TRUTH_DIR / f"{trial_name(index)}.json").exists():
+                    continue  # finished before a stop: its truth is written last
                 reality = folder / "realities" / f"run_{index:04d}.yaml"
                 reality.write_text(yaml.safe_dump(merged_reality(self.realities, extras),
                                                   sort_keys=False))

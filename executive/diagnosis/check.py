@@ -20,6 +20,7 @@ closure scores.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -84,11 +85,16 @@ def run_case(suite: Suite, index: int, case: Case, base, base_seeds, seed: int) 
     extras = tuple((name, tuple(params.items())) for name, params in truth)
     runs: list[Run] = [(extras, REAL_SEED_BASE + 1000 * index + t)
                        for t in range(suite.real_trials)]
+    started = time.perf_counter()
     real = suite.simulator.simulate(runs, f"case {index + 1}: real")
+    simulated = time.perf_counter()
     stages = base[0].stages
     report = diagnose(real, base, stages, seed=seed, simulator=suite.simulator,
                       base=base, base_seeds=base_seeds, candidates=suite.candidates).report
-    return score_case(suite, stages, case, truth, report)
+    scored = score_case(suite, stages, case, truth, report)
+    scored["seconds"] = {"real": round(simulated - started, 1),
+                         "diagnose": round(time.perf_counter() - simulated, 1)}
+    return scored
 
 
 def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tuple[str, dict]],
@@ -205,6 +211,23 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 DEFAULT_MISSION = EXAMPLES / "missions" / "three_objects.yaml"
 OUTSIDE_EFFECT = "specular_dropout:SpecularDropout"
 """An effect written outside the project (``examples/effects``), unknown to the library."""
+
+
+def small_suite(workers: int = 1, mission: str | None = None) -> Suite:
+    """Return the small suite: the default suite's world with six candidates (head tilt, pad
+    wear, latency, object mass, arm height error, arm sag) and nine cases (each of the first
+    four withheld, the arm height error at another size, head tilt with pad wear, the outside
+    effect, two null cases): whole missions in about an hour and a half on 2 cores."""
+    suite = default_suite(workers, mission)
+    suite.name = "small"
+    suite.candidates = resolve_candidates(
+        "head_tilt_bias,pad_wear,latency,object_mass,arm_height_error,arm_sag")
+    suite.cases = [Case("absent", ("head_tilt_bias",)), Case("absent", ("pad_wear",)),
+                   Case("null"), Case("outside", (OUTSIDE_EFFECT,)),
+                   Case("absent", ("latency",)), Case("absent", ("object_mass",)),
+                   Case("magnitude", ("arm_height_error",)),
+                   Case("pair", ("head_tilt_bias", "pad_wear")), Case("null")]
+    return suite
 
 
 def default_suite(workers: int = 1, mission: str | None = None) -> Suite:
