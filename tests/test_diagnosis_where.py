@@ -161,3 +161,18 @@ def test_a_log_error_survives_pickling():
     from executive.record.log_reader import LogError, LogProblem
     error = LogError([LogProblem(Path("a.jsonl"), 3, "stage", "bad")])
     assert str(pickle.loads(pickle.dumps(error))) == "a.jsonl:3: stage: bad"
+
+
+def test_the_batched_permutation_tests_give_the_loops_p_values():
+    from executive.diagnosis import where
+
+    rng = np.random.default_rng(3)
+    values = ([rng.normal(0.3, 1, rng.integers(1, 6)) for _ in range(7)],
+              [rng.normal(0.0, 1, rng.integers(1, 6)) for _ in range(9)])
+    counts = tuple([(int(a), int(rng.integers(0, a + 1))) for a in rng.integers(1, 6, n)]
+                   for n in (7, 9))
+    for statistic, sides in ((where._energy, values), (where._rate_gap, counts)):
+        batched = where.trial_permutation_p(statistic, *sides, np.random.default_rng(1), 499)
+        looped = where.trial_permutation_p(lambda a, b, f=statistic: f(a, b), *sides,
+                                           np.random.default_rng(1), 499)
+        assert batched[0] == looped[0] and batched[1] == pytest.approx(looped[1])

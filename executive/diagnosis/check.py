@@ -32,6 +32,7 @@ from .candidates import Candidate, resolve_candidates
 from .pipeline import diagnose
 
 HALF = 0.5
+SMALL_CASES = 9
 REAL_SEED_BASE = 20_000
 """Real trials of case i are on seeds REAL_SEED_BASE + 1000 i + t: away from the sim's."""
 
@@ -217,16 +218,13 @@ def small_suite(workers: int = 1, mission: str | None = None) -> Suite:
     """Return the small suite: the default suite's world with six candidates (head tilt, pad
     wear, latency, object mass, arm height error, arm sag) and nine cases (each of the first
     four withheld, the arm height error at another size, head tilt with pad wear, the outside
-    effect, two null cases): whole missions in about an hour and a half on 2 cores."""
+    effect, two null cases: the default suite's first nine): whole missions in about half an
+    hour on 2 cores."""
     suite = default_suite(workers, mission)
     suite.name = "small"
     suite.candidates = resolve_candidates(
         "head_tilt_bias,pad_wear,latency,object_mass,arm_height_error,arm_sag")
-    suite.cases = [Case("absent", ("head_tilt_bias",)), Case("absent", ("pad_wear",)),
-                   Case("null"), Case("outside", (OUTSIDE_EFFECT,)),
-                   Case("absent", ("latency",)), Case("absent", ("object_mass",)),
-                   Case("magnitude", ("arm_height_error",)),
-                   Case("pair", ("head_tilt_bias", "pad_wear")), Case("null")]
+    suite.cases = suite.cases[:SMALL_CASES]
     return suite
 
 
@@ -248,13 +246,16 @@ def default_suite(workers: int = 1, mission: str | None = None) -> Suite:
     if str(EXAMPLES / "effects") not in sys.path:
         sys.path.insert(0, str(EXAMPLES / "effects"))
     realities = (str(reality_path("hsr")),)
-    # Kinds interleaved, so that the first cases of a --limit run already span them.
-    cases = [Case("absent", ("head_tilt_bias",)), Case("absent", ("pad_wear",)),
-             Case("magnitude", ("depth_noise",)), Case("null"), Case("outside", (OUTSIDE_EFFECT,)),
-             Case("absent", ("latency",)), Case("absent", ("object_mass",)),
-             Case("pair", ("head_tilt_bias", "pad_wear")), Case("absent", ("lighting",)),
-             Case("magnitude", ("arm_height_error",)), Case("absent", ("wheel_slip",)),
-             Case("null"), Case("absent", ("jaw_delay",)), Case("absent", ("grip_force",))]
+    # Kinds interleaved, so that the first cases (the small suite's, and a --limit run's)
+    # already span them; a case's real data depend on its place, so the small suite's are
+    # the default suite's first nine and a bank cache serves both.
+    cases = [Case("absent", ("head_tilt_bias",)), Case("absent", ("pad_wear",)), Case("null"),
+             Case("outside", (OUTSIDE_EFFECT,)), Case("absent", ("latency",)),
+             Case("absent", ("object_mass",)), Case("magnitude", ("arm_height_error",)),
+             Case("pair", ("head_tilt_bias", "pad_wear")), Case("null"),
+             Case("magnitude", ("depth_noise",)), Case("absent", ("lighting",)),
+             Case("absent", ("wheel_slip",)), Case("absent", ("jaw_delay",)),
+             Case("absent", ("grip_force",))]
     return Suite("default", MissionSimulator(mission_path, realities, workers),
                  resolve_candidates("all"), cases, {**STAGE_OF, OUTSIDE_EFFECT: "perceive"},
                  effect_classes={**BUILTIN, OUTSIDE_EFFECT: resolve_effect(OUTSIDE_EFFECT)})

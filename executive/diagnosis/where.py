@@ -108,10 +108,21 @@ def wilson_interval(x: int, n: int, z: float = 1.96) -> tuple[float, float]:
 def trial_permutation_p(statistic, real: list, sim: list, rng: np.random.Generator,
                         permutations: int = PERMUTATIONS) -> tuple[float, float]:
     """Return (statistic, p-value) of ``statistic(real, sim)``, each side a list of per-trial
-    items, against the null made by shuffling whole trials between the sides."""
+    items, against the null made by shuffling whole trials between the sides.
+
+    A statistic with a ``batch(pooled, sides)`` attribute (its value for every row of a
+    boolean matrix of which pooled trials form the first side) is computed for all
+    permutations at once, on the same permutations the loop would draw."""
     observed = statistic(real, sim)
     pooled = real + sim
     n = len(real)
+    batch = getattr(statistic, "batch", None)
+    if batch is not None:
+        sides = np.zeros((permutations, len(pooled)), dtype=bool)
+        for row in range(permutations):
+            sides[row, rng.permutation(len(pooled))[:n]] = True
+        exceed = int(np.sum(batch(pooled, sides) >= observed - 1e-12))
+        return float(observed), (exceed + 1) / (permutations + 1)
     exceed = 0
     for _ in range(permutations):
         order = rng.permutation(len(pooled))
@@ -128,6 +139,30 @@ def _energy(real: list[np.ndarray], sim: list[np.ndarray]) -> float:
     return float(stats.energy_distance(a, b))
 
 
+def _energy_batch(pooled: list[np.ndarray], sides: np.ndarray) -> np.ndarray:
+    """Return the energy distance of every split in ``sides``, from the trials' block sums of
+    |x - y| (the same V-statistic scipy's energy_distance computes)."""
+    values = np.concatenate(pooled)
+    trial = np.repeat(np.arange(len(pooled)), [len(v) for v in pooled])
+    one_hot = np.zeros((len(values), len(pooled)))
+    one_hot[np.arange(len(values)), trial] = 1.0
+    blocks = one_hot.T @ np.abs(values[:, None] - values[None, :]) @ one_hot
+    counts = one_hot.sum(axis=0)
+    a, b = sides.astype(float), (~sides).astype(float)
+    na, nb = a @ counts, b @ counts
+    s_ab = np.sum((a @ blocks) * b, axis=1)
+    s_aa = np.sum((a @ blocks) * a, axis=1)
+    s_bb = np.sum((b @ blocks) * b, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        squared = 2 * s_ab / (na * nb) - s_aa / na ** 2 - s_bb / nb ** 2
+    out = np.sqrt(np.maximum(np.nan_to_num(squared), 0.0))
+    out[(na == 0) | (nb == 0)] = 0.0
+    return out
+
+
+_energy.batch = _energy_batch  # type: ignore[attr-defined]
+
+
 def _rate_gap(real: list[tuple[int, int]], sim: list[tuple[int, int]]) -> float:
     """Return the two-proportion z of the sides' pooled rates (0 when either side has no
     attempt or the pooled rate is 0 or 1). Studentised, so that a side with more attempts (a
@@ -140,6 +175,21 @@ def _rate_gap(real: list[tuple[int, int]], sim: list[tuple[int, int]]) -> float:
     pooled = (x1 + x2) / (n1 + n2)
     spread = pooled * (1 - pooled) * (1 / n1 + 1 / n2)
     return abs(x1 / n1 - x2 / n2) / np.sqrt(spread) if spread > 0 else 0.0
+
+
+def _rate_gap_batch(pooled: list[tuple[int, int]], sides: np.ndarray) -> np.ndarray:
+    attempts = np.array([a for a, _ in pooled], dtype=float)
+    successes = np.array([s for _, s in pooled], dtype=float)
+    a, b = sides.astype(float), (~sides).astype(float)
+    n1, n2, x1, x2 = a @ attempts, b @ attempts, a @ successes, b @ successes
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = (x1 + x2) / (n1 + n2)
+        spread = p * (1 - p) * (1 / n1 + 1 / n2)
+        z = np.abs(x1 / n1 - x2 / n2) / np.sqrt(spread)
+    return np.where((n1 > 0) & (n2 > 0) & (spread > 0), np.nan_to_num(z), 0.0)
+
+
+_rate_gap.batch = _rate_gap_batch  # type: ignore[attr-defined]
 
 
 def fisher_p(real: StageCounts, sim: StageCounts) -> float:

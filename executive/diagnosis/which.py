@@ -225,7 +225,7 @@ def _fit_gp(x: np.ndarray, y: np.ndarray) -> GaussianProcessRegressor | float:
     # and a shorter scale would read the bank's scatter as structure.
     kernel = ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(x.shape[1], 0.5), (0.3, 20.0)) \
         + WhiteKernel(0.1, (1e-5, 10.0))
-    model = GaussianProcessRegressor(kernel, normalize_y=True, n_restarts_optimizer=1,
+    model = GaussianProcessRegressor(kernel, normalize_y=True, n_restarts_optimizer=0,
                                      random_state=0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
