@@ -31,7 +31,8 @@ half (2nd, 4th, ...). Everything a fit uses comes from the calibration half and 
    of the pair's closure given by its Shapley value. Pairs are also tried when the best leaves
    a stage's own gap more than half open. A pair replaces the best single candidate only when
    it closes ``PAIR_GAIN`` more, or, closing no less, clears a significant residual or a stage
-   the single leaves open.
+   the single leaves open; and never when a member's Shapley share is under
+   ``PAIR_MIN_SHARE`` of the pair's closure.
 5. **Unexplained.** When the best model closes less than half the held-out gap, or its
    held-out residual on any gap summary is significant
    (Welch's t on the mean and a Brown-Forsythe test on the spread, Holm-adjusted together),
@@ -69,6 +70,8 @@ GRID_1D, GRID_ND = 201, 1024
 BOOTSTRAPS = 200
 PAIR_POOL = 4
 PAIR_GAIN = 0.1
+PAIR_MIN_SHARE = 0.1
+"""A pair whose smaller Shapley share is under this fraction of its closure is not named."""
 MIN_STAGE_GAP = 4.0
 HALF = 0.5
 
@@ -490,9 +493,11 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
                                           (ca, cb), (grid_index(ga, fa.units[0]),
                                                      grid_index(gb, fb.units[0])))
                 pair.closure = _closure(before, pair.gap_after)
+                half = (pair.closure - fa.closure - fb.closure) / 2
+                pair.shapley = [fa.closure + half, fb.closure + half]
+                if min(pair.shapley) < PAIR_MIN_SHARE * pair.closure:
+                    continue  # a member that adds next to nothing is not named
                 if _pair_better(pair, best, alpha, stage_before):
-                    half = (pair.closure - fa.closure - fb.closure) / 2
-                    pair.shapley = [fa.closure + half, fb.closure + half]
                     best = pair
     out["ranking"] = [_entry(f, 0) for f, _ in fits]
     residual = best.residual if best is not None else explainer.residual_p(None)
