@@ -32,7 +32,8 @@ half (2nd, 4th, ...). Everything a fit uses comes from the calibration half and 
    a stage's own gap more than half open. A pair replaces the best single candidate only when
    it closes ``PAIR_GAIN`` more, or, closing no less, clears a significant residual or a stage
    the single leaves open; and never when a member's Shapley share is under
-   ``PAIR_MIN_SHARE`` of the pair's closure.
+   ``PAIR_MIN_SHARE`` of the pair's closure, unless the pair closes a stage that its
+   stronger member alone leaves open.
 5. **Unexplained.** When the best model closes less than half the held-out gap, or its
    held-out residual on any gap summary is significant
    (Welch's t on the mean and a Brown-Forsythe test on the spread, Holm-adjusted together),
@@ -495,7 +496,8 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
                 pair.closure = _closure(before, pair.gap_after)
                 half = (pair.closure - fa.closure - fb.closure) / 2
                 pair.shapley = [fa.closure + half, fb.closure + half]
-                if min(pair.shapley) < PAIR_MIN_SHARE * pair.closure:
+                if min(pair.shapley) < PAIR_MIN_SHARE * pair.closure \
+                        and not _closes_a_stage(pair, (fa, fb), stage_before):
                     continue  # a member that adds next to nothing is not named
                 if _pair_better(pair, best, alpha, stage_before):
                     best = pair
@@ -526,6 +528,14 @@ def _unclosed(fit: Fit, before: dict[str, float]) -> list[str]:
     carried by a larger first one."""
     return [stage for stage, gap in before.items()
             if gap > MIN_STAGE_GAP and fit.gap_after_by_stage.get(stage, 0.0) > HALF * gap]
+
+
+def _closes_a_stage(pair: Fit, members: tuple[Fit, Fit], before: dict[str, float]) -> bool:
+    """Return whether the pair closes a stage that its stronger member alone leaves open: the
+    weaker may add little to an overall closure that the stronger carries, and still be all
+    there is at its own stage."""
+    stronger = max(members, key=lambda f: np.nan_to_num(f.closure, nan=-np.inf))
+    return bool(set(_unclosed(stronger, before)) - set(_unclosed(pair, before)))
 
 
 def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float]) -> bool:
