@@ -34,7 +34,8 @@ from .pipeline import diagnose
 HALF = 0.5
 SMALL_CASES = 9
 REAL_SEED_BASE = 20_000
-"""Real trials of case i are on seeds REAL_SEED_BASE + 1000 i + t: away from the sim's."""
+"""Real trials of case i of a suite run with ``--seed s`` are on seeds REAL_SEED_BASE +
+100,000 s + 1000 i + t: away from the sim's, and fresh for every suite seed."""
 
 STAGE_OF = {
     "depth_noise": "perceive", "camera_extrinsic_error": "perceive",
@@ -84,7 +85,7 @@ def run_case(suite: Suite, index: int, case: Case, base, base_seeds, seed: int) 
     rng = np.random.default_rng([seed, index])
     truth = [(name, draw_params(resolve_effect(name), rng)) for name in case.effects]
     extras = tuple((name, tuple(params.items())) for name, params in truth)
-    runs: list[Run] = [(extras, REAL_SEED_BASE + 1000 * index + t)
+    runs: list[Run] = [(extras, REAL_SEED_BASE + 100_000 * seed + 1000 * index + t)
                        for t in range(suite.real_trials)]
     started = time.perf_counter()
     real = suite.simulator.simulate(runs, f"case {index + 1}: real")
