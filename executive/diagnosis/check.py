@@ -42,13 +42,15 @@ STAGE_OF = {
     "head_tilt_bias": "perceive", "lighting": "perceive", "joint_error": "perceive",
     "latency": "perceive", "base_motion_error": "align", "wheel_slip": "align",
     "arm_height_error": "grasp", "jaw_arc": "grasp", "jaw_delay": "grasp",
-    "friction_scale": "grasp", "grip_force": "verify", "object_mass": "verify",
+    "friction_scale": "grasp", "object_mass": "grasp", "grip_force": "verify",
     "arm_sag": "verify", "pad_wear": "transport",
 }
 """Where each built-in effect first acts along the mission's chain: the stage a right
 diagnosis names first. Sensing effects and head joints act on the first survey; base motion on
-the approach, which the close view measures; the arm's height and the jaws on the grasp; load
-and grip on the lift; pad friction on the carry, where the held object turns and slips."""
+the approach, which the close view measures; the arm's height, the jaws and the object's own
+mass and friction on the grasp, where the closing jaws first push the object; grip force and
+the load's sag on the lift; pad friction on the carry, where the held object turns and
+slips."""
 
 
 @dataclass(frozen=True)

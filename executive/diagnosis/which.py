@@ -73,7 +73,7 @@ PAIR_POOL = 4
 PAIR_GAIN = 0.1
 PAIR_MIN_SHARE = 0.1
 """A pair whose smaller Shapley share is under this fraction of its closure is not named."""
-MIN_STAGE_GAP = 4.0
+STAGE_ALPHA = 0.01
 HALF = 0.5
 
 
@@ -481,9 +481,12 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
     fits.sort(key=lambda fc: -np.nan_to_num(fc[0].closure, nan=-np.inf))
     best: Fit | None = fits[0][0] if fits else None
     stage_before = explainer.gap_by_stage()
+    sizes: dict[str, int] = {}
+    for j in columns:
+        sizes[stage_of(sides.names[j])] = sizes.get(stage_of(sides.names[j]), 0) + 1
     if best is not None and (not best.closure >= HALF
                              or any(p < alpha for _, p in best.residual)
-                             or _unclosed(best, stage_before)):
+                             or _unclosed(best, stage_before, sizes)):
         pool = fits[:PAIR_POOL]
         for i in range(len(pool)):
             for k in range(i + 1, len(pool)):
@@ -497,9 +500,9 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
                 half = (pair.closure - fa.closure - fb.closure) / 2
                 pair.shapley = [fa.closure + half, fb.closure + half]
                 if min(pair.shapley) < PAIR_MIN_SHARE * pair.closure \
-                        and not _closes_a_stage(pair, (fa, fb), stage_before):
+                        and not _closes_a_stage(pair, (fa, fb), stage_before, sizes):
                     continue  # a member that adds next to nothing is not named
-                if _pair_better(pair, best, alpha, stage_before):
+                if _pair_better(pair, best, alpha, stage_before, sizes):
                     best = pair
     out["ranking"] = [_entry(f, 0) for f, _ in fits]
     residual = best.residual if best is not None else explainer.residual_p(None)
@@ -522,23 +525,32 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
     return out
 
 
-def _unclosed(fit: Fit, before: dict[str, float]) -> list[str]:
-    """Return the stages with a real held-out gap (over MIN_STAGE_GAP) that ``fit`` leaves
-    more than half open: a second effect at another stage, hidden in an overall closure
-    carried by a larger first one."""
-    return [stage for stage, gap in before.items()
-            if gap > MIN_STAGE_GAP and fit.gap_after_by_stage.get(stage, 0.0) > HALF * gap]
+def _unclosed(fit: Fit, before: dict[str, float], sizes: dict[str, int]) -> list[str]:
+    """Return the stages whose held-out gap ``fit`` leaves more than half open and still
+    significant: a second effect at another stage, hidden in an overall closure carried by a
+    larger first one. A stage's gap is significant when its sum of squares, t^2 + u^2 over
+    its k gap summaries, passes the 99th percentile of chi-squared with 2k degrees of freedom
+    (what a right model gives)."""
+    out = []
+    for stage, gap in before.items():
+        after = fit.gap_after_by_stage.get(stage, 0.0)
+        k = sizes.get(stage, 0)
+        if k and after > HALF * gap and after + 2 * k > stats.chi2.ppf(1 - STAGE_ALPHA, 2 * k):
+            out.append(stage)
+    return out
 
 
-def _closes_a_stage(pair: Fit, members: tuple[Fit, Fit], before: dict[str, float]) -> bool:
+def _closes_a_stage(pair: Fit, members: tuple[Fit, Fit], before: dict[str, float],
+                    sizes: dict[str, int]) -> bool:
     """Return whether the pair closes a stage that its stronger member alone leaves open: the
     weaker may add little to an overall closure that the stronger carries, and still be all
     there is at its own stage."""
     stronger = max(members, key=lambda f: np.nan_to_num(f.closure, nan=-np.inf))
-    return bool(set(_unclosed(stronger, before)) - set(_unclosed(pair, before)))
+    return bool(set(_unclosed(stronger, before, sizes)) - set(_unclosed(pair, before, sizes)))
 
 
-def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float]) -> bool:
+def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float],
+                 sizes: dict[str, int]) -> bool:
     """Return whether a pair explains more than ``best``: it closes PAIR_GAIN more of the gap,
     or, closing no less, it clears a significant residual or closes a stage that ``best``
     leaves open. A second effect has to earn its place; otherwise the simpler model stands."""
@@ -549,7 +561,8 @@ def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float]) -
         return False
     left = any(p < alpha for _, p in best.residual)
     cleared = not any(p < alpha for _, p in pair.residual)
-    return (left and cleared) or len(_unclosed(pair, before)) < len(_unclosed(best, before))
+    return (left and cleared) or \
+        len(_unclosed(pair, before, sizes)) < len(_unclosed(best, before, sizes))
 
 
 def _closure(before: float, after: float) -> float:
