@@ -40,14 +40,15 @@ REAL_SEED_BASE = 20_000
 STAGE_OF = {
     "depth_noise": "perceive", "camera_extrinsic_error": "perceive",
     "head_tilt_bias": "perceive", "lighting": "perceive", "joint_error": "perceive",
-    "latency": "perceive", "base_motion_error": "align", "wheel_slip": "align",
-    "arm_height_error": "grasp", "jaw_arc": "grasp", "jaw_delay": "grasp",
+    "latency": "perceive", "arm_height_error": "perceive", "base_motion_error": "align",
+    "wheel_slip": "align", "jaw_arc": "grasp", "jaw_delay": "grasp",
     "friction_scale": "grasp", "object_mass": "grasp", "grip_force": "verify",
     "arm_sag": "verify", "pad_wear": "transport",
 }
 """Where each built-in effect first acts along the mission's chain: the stage a right
-diagnosis names first. Sensing effects and head joints act on the first survey; base motion on
-the approach, which the close view measures; the arm's height, the jaws and the object's own
+diagnosis names first. Sensing effects and head joints act on the first survey, and so does the
+arm's height error, since the HSR's torso (and the head camera on it) rides on the arm lift;
+base motion on the approach, which the close view measures; the jaws and the object's own
 mass and friction on the grasp, where the closing jaws first push the object; grip force and
 the load's sag on the lift; pad friction on the carry, where the held object turns and
 slips."""
