@@ -49,7 +49,7 @@ bench-diagnosis: $(STAMP)
 		--out $(DIAG_OUT)/real_null --workers 2
 	for case in tilt pads null; do \
 		EXECUTIVE_CACHE=$(DIAG_CACHE) $(BIN)/executive diagnose --real $(DIAG_OUT)/real_$$case \
-			--mission $(DIAG_MISSION) --sim-trials 10 --workers 2 --out $(DIAG_OUT)/report_$$case \
+			--mission $(DIAG_MISSION) --workers 2 --out $(DIAG_OUT)/report_$$case \
 			|| exit 1; \
 	done
 

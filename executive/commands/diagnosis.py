@@ -21,6 +21,10 @@ from ..configfile import (
 from ..mission import load_mission
 from ..world.reality import load_reality, packaged_realities, reality_path
 
+SIM_TRIALS = 20
+"""The sim's trials by default: ten proved too few (one unlucky sample of odometry drift
+named a gap in a null case)."""
+
 
 def reality_files(names: list[str] | None, where: str = "--reality") -> tuple[str, ...]:
     """Return the reality files that ``--reality`` arguments name (packaged names or paths),
@@ -123,7 +127,7 @@ def cmd_diagnose(args: argparse.Namespace) -> dict:
     elif args.sim is None:
         raise ConfigError([Problem("<command line>", 0, 0, "--mission", "without --sim, "
                                    "the mission is needed to simulate it")])
-    drawn_trials = args.sim_trials or max(10, len(real.trials))
+    drawn_trials = args.sim_trials or max(SIM_TRIALS, len(real.trials))
     if args.sim is None:
         from ..diagnosis.sim_logs import sim_logs
 
@@ -257,7 +261,7 @@ def add_diagnose_parser(commands: argparse._SubParsersAction) -> None:
     diagnose.add_argument("--sim-reality", action="append", metavar="FILE|NAME",
                           help="the sim's reality (repeatable; default: the mission's own)")
     diagnose.add_argument("--sim-trials", type=positive_int, help="missions to simulate "
-                          "(default: as many as the real ones, at least 10)")
+                          f"(default: as many as the real ones, at least {SIM_TRIALS})")
     diagnose.add_argument("--scenes", choices=("drawn", "observed"), default="drawn",
                           help="the sim's scenes: drawn from the mission (unpaired), or rebuilt "
                           "from each real trial's first survey (paired, one sim trial each)")

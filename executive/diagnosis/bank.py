@@ -3,7 +3,7 @@
 A bank is what makes "which" affordable. Rather than simulating whole missions for every
 parameter value a fit tries, each candidate is simulated once at ``points`` parameter values
 spread over its prior (a scrambled Sobol design), and a surrogate learns from them how each
-summary moves with the parameters. Bank run ``m`` uses the seed of sim trial ``m mod n``: the
+summary moves with the parameters. Bank run ``m`` uses the seed of sim trial ``m mod 10``: the
 same scene and, since every effect has random streams of its own, the same noise in every
 other effect as the plain sim's trial. The bank then measures the candidate's *change* to a
 trial, not scene-to-scene variety (common random numbers).
@@ -33,6 +33,10 @@ from ..world.reality import load_reality
 from .candidates import Candidate, type_name_of
 from .collect import TRUTH_DIR, CollectTask, collect_one, trial_name
 from .sim_logs import cache_root, code_version
+
+BANK_PAIRS = 10
+"""Bank runs pair with the sim's first BANK_PAIRS trials, however many the sim has: a larger
+sim sample then sharpens the comparison without rebuilding any bank."""
 
 Extra = tuple[str, tuple[tuple[str, float], ...]]
 """An effect added to the sim, or replacing the sim's effect of that type: (type, params)."""
@@ -72,10 +76,10 @@ def design(candidate: Candidate, points: int) -> np.ndarray:
 
 def build_bank(simulator: Simulator, candidate: Candidate, base_seeds: Sequence[int],
                points: int) -> Bank:
-    """Return the candidate's bank: ``points`` runs across its prior, run m on
-    ``base_seeds[m % len(base_seeds)]``."""
+    """Return the candidate's bank: ``points`` runs across its prior, run m on the seed of
+    sim trial m mod BANK_PAIRS (or mod the sim's trials, if fewer)."""
     units = design(candidate, points)
-    pairs = np.arange(points) % len(base_seeds)
+    pairs = np.arange(points) % min(len(base_seeds), BANK_PAIRS)
     runs = [(((candidate.type_name, tuple(candidate.params(u).items())),), int(base_seeds[i]))
             for u, i in zip(units, pairs, strict=True)]
     trials = simulator.simulate(runs, f"bank {candidate.type_name}")

@@ -43,15 +43,14 @@ STAGE_OF = {
     "latency": "perceive", "arm_height_error": "perceive", "base_motion_error": "align",
     "wheel_slip": "align", "jaw_arc": "grasp", "jaw_delay": "grasp",
     "friction_scale": "grasp", "object_mass": "grasp", "grip_force": "verify",
-    "arm_sag": "verify", "pad_wear": "transport",
+    "pad_wear": "verify", "arm_sag": "verify",
 }
 """Where each built-in effect first acts along the mission's chain: the stage a right
 diagnosis names first. Sensing effects and head joints act on the first survey, and so does the
 arm's height error, since the HSR's torso (and the head camera on it) rides on the arm lift;
 base motion on the approach, which the close view measures; the jaws and the object's own
-mass and friction on the grasp, where the closing jaws first push the object; grip force and
-the load's sag on the lift; pad friction on the carry, where the held object turns and
-slips."""
+mass and friction on the grasp, where the closing jaws first push the object; grip force, pad
+friction and the load's sag on the lift and hold, where the jaws first carry the load."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +71,7 @@ class Suite:
     cases: list[Case]
     stage_of: dict[str, str]
     real_trials: int = 10
-    sim_trials: int = 10
+    sim_trials: int = 20
     effect_classes: dict[str, type] = field(default_factory=dict)
 
 
