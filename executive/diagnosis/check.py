@@ -7,7 +7,8 @@ case's truth is only used afterwards, to score:
 - **stage**: the first of ``gap_stages`` against ``STAGE_OF[effect]``, the stage where the
   effect first acts along the chain (for two effects, the earlier of theirs);
 - **top-1**: the best candidate is the true effect (for two effects, the best is the true pair,
-  less a member whose stage "where" does not name: that one is below detection);
+  less a member whose stage "where" does not name: that one is below detection); apart,
+  whether the ranking's first candidate is a true effect, named or not;
 - **magnitude error**: |fitted - true| / prior width, the worst parameter, when top-1 is right;
 - **closure**: the held-out closure of the best model;
 - **null false alarms**: null cases (real is the sim) where any gap stage is named;
@@ -108,6 +109,7 @@ def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tupl
     out = {"kind": case.kind, "effects": [{"effect": n, "params": p} for n, p in truth],
            "gap_stages": named, "detectable": bool(named), "unexplained": report["unexplained"],
            "best": report["best"], "closure_heldout": report.get("closure_heldout"),
+           "ranked_first": report["ranking"][0]["effect"] if report["ranking"] else None,
            "gap_before": report["gap_before"], "gap_after": report["gap_after"]}
     if case.kind == "null":
         out["false_alarm"] = bool(named)
@@ -130,6 +132,7 @@ def score_case(suite: Suite, stages: Sequence[str], case: Case, truth: list[tupl
         else [n for n, _ in truth]
     out["detected_effects"] = seen
     out["top1_right"] = bool(seen) and sorted(out["best_effects"]) == sorted(seen)
+    out["ranked_first_right"] = out["ranked_first"] in seen
     if out["top1_right"]:
         errors = []
         for member in members:
@@ -169,6 +172,7 @@ def scores(cases: Sequence[dict]) -> dict:
     return {
         "stage_accuracy": rate([c["stage_right"] for c in seen]),
         "top1_accuracy": rate([c["top1_right"] for c in library]),
+        "ranked_first_accuracy": rate([c["ranked_first_right"] for c in library]),
         "median_magnitude_error": median([c["magnitude_error"] for c in library
                                           if "magnitude_error" in c]),
         "median_closure_heldout": median([c["closure_heldout"] for c in library
