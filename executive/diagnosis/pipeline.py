@@ -58,8 +58,9 @@ def diagnose(real: Sequence[TrialRecord], where_sim: Sequence[TrialRecord],
     if not report["gap_stages"]:
         report["which"] = "not run: no gap to explain"
         return Diagnosis(report, [])
-    reference = Reference.of(trial_features(base, stages))
-    names, sim = reference.summaries(trial_features(base, stages))
+    base_features = trial_features(base, stages)
+    reference = Reference.of(base_features)
+    names, sim = reference.summaries(base_features)
     _, real_summaries = reference.summaries(trial_features(real, stages))
     calibration, heldout = split_trials(len(real))
     sides = Sides(names, sim, real_summaries[calibration], real_summaries[heldout])

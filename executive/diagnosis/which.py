@@ -44,7 +44,8 @@ half (2nd, 4th, ...). Everything a fit uses comes from the calibration half and 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections import Counter
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,7 +64,7 @@ FLAG_P = 0.01
 """... or when the calibration half's trial-permutation test of its signal (``where``) is
 under this, unadjusted."""
 MIN_SELECTED = 3
-"""With a gap named but no summary past SELECT_T, the MIN_SELECTED largest are used."""
+"""Fewer gap summaries than this are made up with the next largest t."""
 SPREAD_FLOOR = 0.25
 """Smallest trial-to-trial spread a summary is given (summaries are in units of the sim's
 spread, so 1 is typical)."""
@@ -210,6 +211,7 @@ class Surrogate:
     def predict(self, units: np.ndarray) -> Prediction:
         """Return the prediction at ``units`` (points, parameters)."""
         means, variances, scatters = [], [], []
+        features = _scatter_features(units)
         for model, line in self.models:
             if isinstance(model, float):
                 means.append(np.full(len(units), model))
@@ -218,7 +220,7 @@ class Surrogate:
                 mu, sd = model.predict(units, return_std=True)
                 means.append(mu)
                 variances.append(sd ** 2)
-            scatters.append(np.maximum(_scatter_features(units) @ line, 0.0))
+            scatters.append(np.maximum(features @ line, 0.0))
         return Prediction(*(np.array(v).T for v in (means, variances, scatters)))
 
 
@@ -279,6 +281,10 @@ class Fit:
     residual: list[tuple[int, float]]
     shapley: list[float] | None = None
 
+    def leaves_residual(self, alpha: float) -> bool:
+        """Return whether any held-out residual stays significant at ``alpha``."""
+        return any(p < alpha for _, p in self.residual)
+
 
 @dataclass(frozen=True)
 class Moments:
@@ -336,11 +342,15 @@ class Explainer:
 
     # -- the gap --------------------------------------------------------------------------
 
+    def _or_plain(self, p: Prediction | None) -> Prediction:
+        """Return ``p``, or the plain sim's prediction (no shift, no scatter) for None."""
+        zeros = np.zeros(len(self.columns))
+        return p or Prediction(zeros, zeros, zeros)
+
     def _tests(self, p: Prediction | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return, per gap summary, the held-out mean's t and spread's u against the model
         "sim plus p" (the plain sim when None), and whether the summary can be tested."""
-        k = len(self.columns)
-        p = p or Prediction(np.zeros(k), np.zeros(k), np.zeros(k))
+        p = self._or_plain(p)
         nh, ns = np.maximum(self.held_n, 2), np.maximum(self.sim_n, 2)
         ok = np.isfinite(self.held_mean) & np.isfinite(self.sim_mean) & (self.held_n >= 3)
         model_var = self.sim_var + p.scatter
@@ -373,8 +383,7 @@ class Explainer:
         against the model, the smaller of its mean's (Welch's t, Welch-Satterthwaite degrees
         of freedom) and its spread's (Brown-Forsythe against the sim's trials widened to the
         model's spread), all adjusted together."""
-        k = len(self.columns)
-        p = p or Prediction(np.zeros(k), np.zeros(k), np.zeros(k))
+        p = self._or_plain(p)
         t, _, ok = self._tests(p)
         if not ok.any():
             return []
@@ -392,16 +401,17 @@ class Explainer:
 
     # -- fitting --------------------------------------------------------------------------
 
-    def fit(self, name: str, surrogate: Surrogate, candidate) -> tuple[Fit, Prediction]:
-        """Return the candidate's fit and its prediction on its grid (for pairs)."""
+    def fit(self, surrogate: Surrogate,
+            candidate) -> tuple[Fit, tuple[np.ndarray, Prediction]]:
+        """Return the candidate's fit, and its grid with the prediction on it (for pairs)."""
         grid = unit_grid(surrogate.d)
         on_grid = surrogate.predict(grid)
         best = int(np.argmin(self.moments.nll(on_grid)))
         unit = self._refine(surrogate, grid[best])
         picks = [int(np.argmin(m.nll(on_grid))) for m in self.boots]
-        return self._scored([name], [candidate], [unit], [grid[picks]],
+        return self._scored([candidate.type_name], [candidate], [unit], [grid[picks]],
                             surrogate.predict(unit[None]).at(0),
-                            on_grid.shift[picks]), on_grid
+                            on_grid.shift[picks]), (grid, on_grid)
 
     def _scored(self, names, candidates, units, boots, p: Prediction,
                 boot_shifts: np.ndarray) -> Fit:
@@ -467,25 +477,21 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
     columns = select_gap_summaries(sides, flagged)
     explainer = Explainer(sides, columns, seed)
     before = explainer.gap()
+    stage_before = explainer.gap_by_stage()
+    sizes = Counter(stage_of(sides.names[j]) for j in columns)
     out: dict = {"gap_summaries": [sides.names[j] for j in columns],
                  "calibration_trials": len(sides.calibration),
                  "heldout_trials": len(sides.heldout), "gap_before": before,
-                 "gap_before_by_stage": explainer.gap_by_stage()}
+                 "gap_before_by_stage": stage_before}
     fits, predictions = [], {}
     for bank, summaries in zip(banks, bank_summaries, strict=True):
         surrogate = Surrogate(bank, summaries, sides.sim, columns)
-        fit, grid_prediction = explainer.fit(bank.candidate.type_name, surrogate, bank.candidate)
+        fit, predictions[bank.candidate.type_name] = explainer.fit(surrogate, bank.candidate)
         fit.closure = _closure(before, fit.gap_after)
         fits.append((fit, bank.candidate))
-        predictions[bank.candidate.type_name] = (unit_grid(surrogate.d), grid_prediction)
     fits.sort(key=lambda fc: -np.nan_to_num(fc[0].closure, nan=-np.inf))
     best: Fit | None = fits[0][0] if fits else None
-    stage_before = explainer.gap_by_stage()
-    sizes: dict[str, int] = {}
-    for j in columns:
-        sizes[stage_of(sides.names[j])] = sizes.get(stage_of(sides.names[j]), 0) + 1
-    if best is not None and (not best.closure >= HALF
-                             or any(p < alpha for _, p in best.residual)
+    if best is not None and (not best.closure >= HALF or best.leaves_residual(alpha)
                              or _unclosed(best, stage_before, sizes)):
         pool = fits[:PAIR_POOL]
         for i in range(len(pool)):
@@ -525,7 +531,7 @@ def explain(sides: Sides, banks: Sequence[Bank], bank_summaries: Sequence[np.nda
     return out
 
 
-def _unclosed(fit: Fit, before: dict[str, float], sizes: dict[str, int]) -> list[str]:
+def _unclosed(fit: Fit, before: dict[str, float], sizes: Mapping[str, int]) -> list[str]:
     """Return the stages whose held-out gap ``fit`` leaves more than half open and still
     significant: a second effect at another stage, hidden in an overall closure carried by a
     larger first one. A stage's gap is significant when its sum of squares, t^2 + u^2 over
@@ -541,7 +547,7 @@ def _unclosed(fit: Fit, before: dict[str, float], sizes: dict[str, int]) -> list
 
 
 def _closes_a_stage(pair: Fit, members: tuple[Fit, Fit], before: dict[str, float],
-                    sizes: dict[str, int]) -> bool:
+                    sizes: Mapping[str, int]) -> bool:
     """Return whether the pair closes a stage that its stronger member alone leaves open: the
     weaker may add little to an overall closure that the stronger carries, and still be all
     there is at its own stage."""
@@ -550,7 +556,7 @@ def _closes_a_stage(pair: Fit, members: tuple[Fit, Fit], before: dict[str, float
 
 
 def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float],
-                 sizes: dict[str, int]) -> bool:
+                 sizes: Mapping[str, int]) -> bool:
     """Return whether a pair explains more than ``best``: it closes PAIR_GAIN more of the gap,
     or, closing no less, it clears a significant residual or closes a stage that ``best``
     leaves open. A second effect has to earn its place; otherwise the simpler model stands."""
@@ -559,9 +565,8 @@ def _pair_better(pair: Fit, best: Fit, alpha: float, before: dict[str, float],
         return True
     if pair.closure < closure - 1e-3:
         return False
-    left = any(p < alpha for _, p in best.residual)
-    cleared = not any(p < alpha for _, p in pair.residual)
-    return (left and cleared) or \
+    cleared = best.leaves_residual(alpha) and not pair.leaves_residual(alpha)
+    return cleared or \
         len(_unclosed(pair, before, sizes)) < len(_unclosed(best, before, sizes))
 
 
