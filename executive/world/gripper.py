@@ -12,7 +12,7 @@ import pybullet as p
 from ..robot.hsr import ARC_JOINTS, FINGER_JOINTS
 from .effects import GripperCommand
 from .faults import SLIPPERY_FRICTION, WorldFaults
-from .physics import TIME_STEP_S
+from .physics import GRIP_SOLVER_ITERATIONS, LIGHT_PART_KG, SOLVER_ITERATIONS, TIME_STEP_S
 from .reality import Reality
 from .robot import Robot
 
@@ -20,12 +20,18 @@ if TYPE_CHECKING:
     from .world import World
 
 OPEN_FORCE_SCALE = 5.0
+GRIP_FORCE_SCALE = 0.5
+"""The jaws close at half the fingers' rated force (15 N a pad). The pads and parts are rigid
+here: at 30 N a part of a few grams is pressed 2-5 mm into the pads, and the solver's pushing
+out spins it between them (a U clip of 3 g squeezed out of the jaws on every grasp). At 15 N the
+heaviest catalogue part, the 0.9 kg block of the hard cases, rode to its bin in every run; at
+10 N it fell once in each of two."""
 SQUEEZE_M = 0.015
 SURFACE_STIFFNESS_N_PER_M = 500.0
 SURFACE_PRESS_M = 0.02
 """A surface-following close presses the tips down through a soft spring, 10 N at the start:
 it loses under 3 N as the tips' arc lowers the hand by up to 5 mm, and the floor's friction on
-the tips stays well under the fingers' 30 N."""
+the tips stays well under the fingers' 15 N grip."""
 SURFACE_DAMPING = 100.0
 """N s/m: about critical for the ~6 kg the lift carries."""
 SURFACE_CLOSING_SCALE = 0.3
@@ -36,7 +42,8 @@ tipping over (a 2 cm cube, jaws square to it: held 9 of 10 slow closes, 2 of 10 
 
 class Gripper:
     """The parallel-jaw hand. Mixed into World, which sets the attributes below and supplies
-    ``step``, ``_latency``, ``measured_gripper_width``, ``add_step_hook`` and ``truth``."""
+    ``step``, ``set_solver_iterations``, ``_latency``, ``measured_gripper_width``,
+    ``add_step_hook`` and ``truth``."""
 
     client: int
     robot: Robot
@@ -60,6 +67,8 @@ class Gripper:
         """
         self._latency("gripper")
         closing_to_grasp = width_m < 0.005
+        self.set_solver_iterations(GRIP_SOLVER_ITERATIONS if closing_to_grasp
+                                   else SOLVER_ITERATIONS)
         if closing_to_grasp:
             follow_surface = self.faults.on_grasp_close(self, follow_surface)
         command = self.reality.gripper(GripperCommand(width_m, closing_to_grasp,
@@ -73,7 +82,8 @@ class Gripper:
         speed = (SURFACE_CLOSING_SCALE if follow_surface else 1.0) * command.speed_scale
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
-                        force_scale=(OPEN_FORCE_SCALE if opening else 1.0) * command.force_scale,
+                        force_scale=(OPEN_FORCE_SCALE if opening else GRIP_FORCE_SCALE)
+                        * command.force_scale,
                         velocity_scale=speed)
         last, still = self.robot.gripper_width(), 0
         release = self._comply_lift() if follow_surface else None
@@ -89,7 +99,9 @@ class Gripper:
             if release is not None:
                 release()
         if closing_to_grasp:
-            self._squeeze(speed, command.force_scale)
+            self._squeeze(speed, GRIP_FORCE_SCALE * command.force_scale)
+            light = 0.0 < self.truth.payload_kg() < LIGHT_PART_KG
+            self.set_solver_iterations(GRIP_SOLVER_ITERATIONS if light else SOLVER_ITERATIONS)
         return self.measured_gripper_width()
 
     def _comply_lift(self) -> Callable[[], None]:

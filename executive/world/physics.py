@@ -16,6 +16,13 @@ if TYPE_CHECKING:
 TIME_STEP_S = 1.0 / 240.0
 SOLVER_ITERATIONS = 100
 """Fewer let a held object creep out of the jaws (30 cost 0.6 objects a trial over 5 seeds)."""
+GRIP_SOLVER_ITERATIONS = 300
+"""While the jaws close, and while they hold a light part (LIGHT_PART_KG): at 100, parts of
+3-10 g pivoted between the pads as the base turned with them, and slipped in the lift (200 let
+the 3 g clip fall 6 times in 24 runs, 300 only while the base moved let 5 parts fall). Only
+then, since the solver's cost grows with its iterations; the iterative solver converges the
+more slowly the lighter a body pressed between heavier ones."""
+LIGHT_PART_KG = 0.05
 ARC_UPDATE_STEPS = 4
 """The jaw arc's targets follow the fingers at 60 Hz."""
 
@@ -60,6 +67,10 @@ class Physics:
             self.time_s = self.steps * TIME_STEP_S
             for hook in self._step_hooks:
                 hook(self)
+
+    def set_solver_iterations(self, iterations: int) -> None:
+        """Run the contact solver for ``iterations`` from the next step on."""
+        p.setPhysicsEngineParameter(numSolverIterations=iterations, physicsClientId=self.client)
 
     def wait(self, seconds: float) -> None:
         """Advance physics by ``seconds`` of simulated time."""

@@ -37,6 +37,9 @@ MAX_ACCELERATION = {
 MAX_FORCE = {"base_x": 5000.0, "base_y": 5000.0, "base_yaw": 5000.0, "torso_lift": 2000.0,
              "arm_lift": 2000.0, "finger_l": 30.0, "finger_r": 30.0}
 DEFAULT_FORCE = 300.0
+JAW_COUPLING_FORCE = 100.0
+"""N: what the linkage that couples the two fingers can carry, well above either finger's
+motor, so the jaws move as one."""
 FINGER_FRICTION = FINGER_PAD_FRICTION
 """Rubber finger pads."""
 POSITION_GAIN = {"finger_l_arc": 1.0, "finger_r_arc": 1.0}
@@ -76,7 +79,25 @@ class Robot:
         for link in ("finger_l_link", "finger_r_link"):
             p.changeDynamics(self.body, self.links[link], lateralFriction=FINGER_FRICTION,
                              spinningFriction=0.02, physicsClientId=client)
+        self._couple_jaws()
         self.reset(STOW)
+
+    def _couple_jaws(self) -> None:
+        """Tie the fingers together as the HSR hand's one motor and linkage do: they open and
+        close symmetrically about the hand's axis.
+
+        Two independent force-limited fingers squeezing an object both sit at their force limit,
+        so nothing keeps the pair centred: under the base's turn the pads and a light part
+        slid 20 mm to one side together and the part pivoted out (pybullet's gear constraint is
+        the library's way to mirror one joint on another).
+        """
+        left, right = self.joints["finger_l"], self.joints["finger_r"]
+        gear = p.createConstraint(self.body, left, self.body, right, jointType=p.JOINT_GEAR,
+                                  jointAxis=[0, 1, 0], parentFramePosition=[0, 0, 0],
+                                  childFramePosition=[0, 0, 0], physicsClientId=self.client)
+        # Both fingers' positive travel opens the jaws: a ratio of -1 gives equal velocities.
+        p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=JAW_COUPLING_FORCE,
+                           physicsClientId=self.client)
 
     def _load(self, urdf: Path) -> int:
         return p.loadURDF(str(urdf), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,

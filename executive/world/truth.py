@@ -3,6 +3,7 @@ experiments (``world.truth``). Nothing here changes the world, and no skill may 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -73,7 +74,24 @@ class Truth:
         """Return the mass of the objects held in the jaws."""
         return float(sum(self._world.objects[b].physics.mass_kg for b in self.held_objects()))
 
+    def object_rotation(self, body: int) -> np.ndarray:
+        """Return the true rotation (3 x 3, world frame) of ``body``."""
+        _, orientation = p.getBasePositionAndOrientation(body, physicsClientId=self._world.client)
+        return np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+
     # -- the robot ----------------------------------------------------------------------------
+
+    def arm_lift(self) -> float:
+        """Return the true arm lift position in metres."""
+        return self._world.robot.position("arm_lift")
+
+    # -- time ---------------------------------------------------------------------------------
+
+    def every_step(self, observer: Callable[[int], None]) -> Callable[[], None]:
+        """Call ``observer(step)`` after every physics step, for experiments that watch the
+        world as it moves; return the function that stops it. The observer must not change
+        the world."""
+        return self._world.add_step_hook(lambda world: observer(world.steps))
 
     def tcp_transform(self) -> np.ndarray:
         """Return the true T_world_tcp of the grasp point between the finger pads."""
