@@ -1,4 +1,4 @@
-"""Light parts stay in the jaws: the coupled fingers, the 15 N grip and the solver's grip
+"""Light parts stay in the jaws: the coupled fingers, the 20 N grip and the solver's grip
 iterations, pinned on whole single-part missions (the world's real physics)."""
 
 from executive.experiments.held_parts import DEFAULT_MISSION, HeldPartRun, run_part

@@ -20,18 +20,19 @@ if TYPE_CHECKING:
     from .world import World
 
 OPEN_FORCE_SCALE = 5.0
-GRIP_FORCE_SCALE = 0.5
-"""The jaws close at half the fingers' rated force (15 N a pad). The pads and parts are rigid
-here: at 30 N a part of a few grams is pressed 2-5 mm into the pads, and the solver's pushing
-out spins it between them (a U clip of 3 g squeezed out of the jaws on every grasp). At 15 N the
-heaviest catalogue part, the 0.9 kg block of the hard cases, rode to its bin in every run; at
-10 N it fell once in each of two."""
+GRIP_FORCE_SCALE = 0.67
+"""The jaws close at two thirds of the fingers' rated force (20 N a pad). The pads and parts are
+rigid here: at 30 N a part of a few grams is pressed 2-5 mm into the pads, and the solver's
+pushing out spins it between them (a U clip of 3 g squeezed out of the jaws on every grasp).
+At 10 N the 0.9 kg hard-case block fell once in each of two runs; at 15 N a 200 g battery box
+turned in the jaws on the way and was released beside its bin (the ik_tuned controller's
+carry), and a re-grasp after a slip failed; 20 N kept both."""
 SQUEEZE_M = 0.015
 SURFACE_STIFFNESS_N_PER_M = 500.0
 SURFACE_PRESS_M = 0.02
 """A surface-following close presses the tips down through a soft spring, 10 N at the start:
 it loses under 3 N as the tips' arc lowers the hand by up to 5 mm, and the floor's friction on
-the tips stays well under the fingers' 15 N grip."""
+the tips stays well under the fingers' 20 N grip."""
 SURFACE_DAMPING = 100.0
 """N s/m: about critical for the ~6 kg the lift carries."""
 SURFACE_CLOSING_SCALE = 0.3
