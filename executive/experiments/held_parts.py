@@ -22,12 +22,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..pool import map_tasks
+from ..skills.control import CARRY_LIFT_M
 
 LIGHT_PARTS = ("hinge_1", "chip_pile_1", "cable_holder_1", "knob_1", "bolt_cluster_1", "clip_1")
 """The machine-shop parts of 3-10 g that fell in transport on the 12-trial declutter runs."""
 DEFAULT_MISSION = "guard/missions/machine_shop_dexnet_mm.yaml"
-CARRY_LIFT_M = 0.44
-"""Arm lift above which the hand is at its carry height (the carry holds it at 0.45 m)."""
+AT_CARRY_HEIGHT_M = CARRY_LIFT_M - 0.01
+"""Arm lift above which the hand counts as at its carry height."""
 SAMPLE_STEPS = 8
 
 
@@ -54,7 +55,7 @@ def _turn_recorder(truth, carried: dict[int, float]):
         for body in held:
             relative = tcp.T @ truth.object_rotation(body)
             first = start.setdefault(body, relative)
-            if truth.arm_lift() > CARRY_LIFT_M:
+            if truth.arm_lift() > AT_CARRY_HEIGHT_M:
                 angle = float(np.linalg.norm(Rotation.from_matrix(first.T @ relative).as_rotvec()))
                 carried[body] = max(carried.get(body, 0.0), angle)
 
