@@ -157,6 +157,7 @@ class Gripper:
             self._slippery[body] = self.objects[body].physics.friction
             p.changeDynamics(body, -1, lateralFriction=SLIPPERY_FRICTION,
                              physicsClientId=self.client)
+            self.robot.forget_contacts(body)
 
     def restore_friction(self) -> None:
         """Give objects made slippery by a fault their friction back."""

@@ -159,6 +159,21 @@ class Robot:
                              lateralFriction=pad_friction if on else 0.0,
                              physicsClientId=self.client)
 
+    def forget_contacts(self, body: int) -> None:
+        """Drop every contact point between the robot and ``body``; the next step makes them
+        anew.
+
+        Bullet keeps a contact point's friction from when the point was made, and a steady
+        grip keeps its points for as long as it holds: a change of friction reaches a held
+        object only once its contacts are made again.
+        """
+        for on in (0, 1):
+            for link in (-1, *self.links.values()):
+                p.setCollisionFilterPair(self.body, body, link, -1, on,
+                                         physicsClientId=self.client)
+            if not on:
+                p.performCollisionDetection(physicsClientId=self.client)
+
     def link_transform(self, link: str) -> np.ndarray:
         """Return T_world_link of the named link's frame."""
         state = p.getLinkState(self.body, self.links[link], computeForwardKinematics=True,
