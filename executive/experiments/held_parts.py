@@ -106,9 +106,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
+    median, largest = summary["median_carried_turn_rad"], summary["max_carried_turn_rad"]
     print(f"{summary['runs']} runs: {summary['transport_drops']} transport.drop, "
           f"{summary['other_failures']} other failures, carried turn median "
-          f"{summary['median_carried_turn_rad']} rad, largest {summary['max_carried_turn_rad']}")
+          f"{median if median is None else round(median, 3)} rad, largest {largest} rad")
     for row in summary["per_run"]:
         print(f"  {row['part']:16s} seed {row['seed']:3d}: {row['transport_drops']} drops, "
               f"turn {row['max_carried_turn_rad']:.3f} rad, other {row['other_failures']}")

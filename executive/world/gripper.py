@@ -26,7 +26,7 @@ rigid here: at 30 N a part of a few grams is pressed 2-5 mm into the pads, and t
 pushing out spins it between them (a U clip of 3 g squeezed out of the jaws on every grasp).
 At 10 N the 0.9 kg hard-case block fell once in each of two runs; at 15 N a 200 g battery box
 turned in the jaws on the way and was released beside its bin (the ik_tuned controller's
-carry), and a re-grasp after a slip failed; 20 N kept both."""
+carry); 20 N kept both, and lets the clip out a little more often than 15 N (docs/world.md)."""
 SQUEEZE_M = 0.015
 SURFACE_STIFFNESS_N_PER_M = 500.0
 SURFACE_PRESS_M = 0.02
