@@ -17,10 +17,13 @@ $(STAMP): pyproject.toml
 run: $(STAMP)
 	$(BIN)/executive run missions/machine_shop.yaml
 
+# Two test processes (pytest-xdist), each test file whole in one of them (module fixtures are
+# built once): about 8 minutes on 2 cores, against 14 in one process.
+TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(BIN)/ruff check executive tests guard
 	$(BIN)/lint-imports
-	$(BIN)/pytest
+	$(BIN)/pytest -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/executive world imprecision --trials 49 --workers 2
