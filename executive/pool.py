@@ -6,6 +6,8 @@ process, on a pool, or on a cluster engine that maps the same picklable tasks.
 
 from __future__ import annotations
 
+import sys
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
@@ -22,23 +24,36 @@ def map_tasks(function: Callable[[T], R], tasks: Sequence[T], workers: int = 1,
     """Return ``[function(t) for t in tasks]``, in order, using ``workers`` processes, or on
     the Ray cluster at ``ray_address`` ("local" starts one on this machine).
 
-    ``progress`` names a progress bar drawn on stderr while the tasks run. Raises RayMissing
+    ``progress`` names a progress bar drawn on stderr while the tasks run; where stderr is
+    not a terminal (a log file, CI), a line for each task done instead. Raises RayMissing
     when a cluster is asked for and ray is not installed.
     """
     results: list[R] = []
-    with Progress(transient=True, disable=progress is None, console=Console(stderr=True)) as bar:
+    console = Console(stderr=True)
+    drawn = progress is not None and console.is_terminal
+    with Progress(transient=True, disable=not drawn, console=console) as bar:
         job = bar.add_task(progress or "", total=len(tasks))
+        started, done = time.monotonic(), 0
+
+        def advance() -> None:
+            nonlocal done
+            bar.advance(job)
+            done += 1
+            if progress is not None and not drawn:
+                print(f"{progress}: {done} of {len(tasks)} done, "
+                      f"{time.monotonic() - started:.0f} s", file=sys.stderr, flush=True)
+
         if ray_address is not None:
-            return _map_on_ray(function, tasks, ray_address, lambda: bar.advance(job))
+            return _map_on_ray(function, tasks, ray_address, advance)
         if workers <= 1:
             for task in tasks:
                 results.append(function(task))
-                bar.advance(job)
+                advance()
             return results
         with ProcessPoolExecutor(max_workers=workers, initializer=_one_thread) as pool:
             for result in pool.map(function, tasks):
                 results.append(result)
-                bar.advance(job)
+                advance()
     return results
 
 
