@@ -7,7 +7,7 @@ import pybullet as p
 import pytest
 
 from executive.robot.camera import XTION
-from executive.robot.hsr import JOINT_LIMITS
+from executive.robot.hsr import GRIP_FORCE_N, JOINT_LIMITS
 from executive.world.catalogue.objects import by_id
 from executive.world.effects import (
     ArmSag,
@@ -24,7 +24,7 @@ from executive.world.effects import (
     WheelSlip,
 )
 from executive.world.effects.base import FINGER_PAD_FRICTION
-from executive.world.gripper import GRIP_FORCE_SCALE
+from executive.world.gripper import FINGER_RATED_N
 from executive.world.reality import Reality
 from executive.world.world import World
 
@@ -212,7 +212,7 @@ def test_grip_force_and_pad_wear_reach_the_fingers():
         link = world.robot.links["finger_l_link"]
         friction = p.getDynamicsInfo(world.robot.body, link, physicsClientId=world.client)[1]
     assert friction == pytest.approx(0.4 * FINGER_PAD_FRICTION)
-    assert scales and all(s == pytest.approx(0.5 * GRIP_FORCE_SCALE) for s in scales)
+    assert scales and all(s == pytest.approx(0.5 * GRIP_FORCE_N / FINGER_RATED_N) for s in scales)
 
 
 def test_a_latency_can_hold_up_one_kind_of_command_alone():

@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 from executive.robot.errors import MotionTimeout
-from executive.robot.hsr import ARM_JOINTS, JOINT_LIMITS, MAX_THROW_M
+from executive.robot.hsr import ARM_JOINTS, GRIP_FORCE_N, JOINT_LIMITS, MAX_THROW_M
 from executive.skills.control import CONTROLLERS, CYLINDER_POSTURE, LOOK, GraspPose
+from executive.skills.stages.grasp import LIGHT_GRIP_FORCE_N, SMALL_PART_M, grip_force_for
+from executive.world.gripper import FINGER_RATED_N
 from executive.world.hsr_model import hard_limits
 from executive.world.simulated_robot import SimulatedRobot
 
@@ -73,3 +75,27 @@ def test_a_blocked_motion_times_out(world):
     world.robot.hold({"arm_lift": 0.6})
     with pytest.raises(MotionTimeout):
         world.move_joints({"arm_lift": 0.6, "arm_flex": -1.0}, timeout_s=0.2)
+
+
+def test_a_grasp_closes_with_the_grip_force_it_asks_for(world):
+    scales = []
+    hold = world.robot.hold
+
+    def spying_hold(targets, force_scale=1.0, velocity_scale=1.0):
+        if "finger_l" in targets:
+            scales.append(force_scale)
+        hold(targets, force_scale, velocity_scale)
+
+    world.robot.hold = spying_hold
+    try:
+        SimulatedRobot(world).command_gripper(0.0, grip_force_n=LIGHT_GRIP_FORCE_N)
+    finally:
+        world.robot.hold = hold
+    assert scales and all(s == pytest.approx(LIGHT_GRIP_FORCE_N / FINGER_RATED_N)
+                          for s in scales)
+
+
+def test_small_parts_get_the_light_grip_and_the_rest_the_full_one():
+    assert grip_force_for(0.0) == grip_force_for(SMALL_PART_M) == LIGHT_GRIP_FORCE_N
+    assert grip_force_for(SMALL_PART_M + 0.001) == grip_force_for(0.3) == GRIP_FORCE_N
+    assert LIGHT_GRIP_FORCE_N < GRIP_FORCE_N <= FINGER_RATED_N

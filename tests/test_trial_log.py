@@ -18,7 +18,7 @@ STAGE_SIGNALS = {
                  "invalid_depth_fraction"},
     "plan": {"quality", "planned_height_mm"},
     "align": {"close_offset_mm", "quality", "planned_height_mm"},
-    "grasp": {"seen_width_mm", "opening_mm", "close_width_mm"},
+    "grasp": {"seen_width_mm", "opening_mm", "seen_size_mm", "grip_force_n", "close_width_mm"},
     "verify": {"lift_width_mm", "hold_width_mm"},
     "transport": {"leg_widths_mm"},
     "drop": {"release_width_mm"},

@@ -24,10 +24,11 @@ from ..skills.classify import AppearanceClassifier
 from ..skills.control import GraspPose
 from ..skills.failures import SkillFailure
 from ..skills.grasping import POLICIES, GraspCandidate, GraspPlanner, PolicySpec
-from ..skills.perception import Detection
+from ..skills.perception import Detection, largest_span
 from ..skills.stages.align import align
 from ..skills.stages.choose import choose_nearest
 from ..skills.stages.grasp import grasp as grasp_object
+from ..skills.stages.grasp import grip_force_for
 from ..skills.stages.perceive import look
 from ..skills.stages.plan import plan
 from ..skills.stages.verify import verify_lift
@@ -103,7 +104,8 @@ def run_trial(trial: GraspTrial) -> dict:
             first = plan(planner, target, scene.observation)
             grasp, _ = align(robot, first, target, planner, classifier, rng,
                                   check_class=False)
-            held = grasp_object(robot, grasp, target.height_m)
+            held = grasp_object(robot, grasp, target.height_m,
+                                grip_force_n=grip_force_for(largest_span(target)))
             verify_lift(robot, held)
             outcome["result"] = "success" if body in world.truth.held_objects() else "not_held"
         except SkillFailure as failure:

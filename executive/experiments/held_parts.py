@@ -63,7 +63,8 @@ def _turn_recorder(truth, carried: dict[int, float]):
 
 
 def run_part(task: HeldPartRun) -> dict:
-    """Return one single-part mission's falls, other failures and largest carried turn (rad)."""
+    """Return one single-part mission's grip forces, falls, other failures and largest carried
+    turn (rad)."""
     from ..mission import load_mission
     from ..runner import RunOptions, run_mission
 
@@ -75,8 +76,11 @@ def run_part(task: HeldPartRun) -> dict:
         truth.every_step(_turn_recorder(truth, carried))
 
     run = run_mission(mission, RunOptions(seed=task.seed, on_scene=on_scene))
-    kinds = [r["failure"]["kind"] for r in run.log.stages() if r.get("outcome") == "failure"]
-    return {"part": task.part, "seed": task.seed,
+    stages = run.log.stages()
+    kinds = [r["failure"]["kind"] for r in stages if r.get("outcome") == "failure"]
+    forces = sorted({r["signals"]["grip_force_n"] for r in stages
+                     if r["stage"] == "grasp" and "grip_force_n" in r.get("signals", {})})
+    return {"part": task.part, "seed": task.seed, "grip_forces_n": forces,
             "transport_drops": kinds.count("transport.drop"),
             "other_failures": [k for k in kinds if k not in ("transport.drop", "perceive.empty")],
             "max_carried_turn_rad": round(max(carried.values(), default=0.0), 3)}

@@ -11,6 +11,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .hsr import GRIP_FORCE_N
 from .observation import ContactForce, JawWidth, JointReadings, Observation
 
 
@@ -76,10 +77,11 @@ class RobotInterface(Protocol):
         move."""
         ...
 
-    def command_gripper(self, width_m: float, follow_surface: bool = False) -> JawWidth:
+    def command_gripper(self, width_m: float, follow_surface: bool = False,
+                        grip_force_n: float = GRIP_FORCE_N) -> JawWidth:
         """Open or close the jaws towards ``width_m``; return the measured width. With
         ``follow_surface`` the arm lift, made compliant, keeps the finger tips lightly on what
-        they rest on while the jaws move."""
+        they rest on while the jaws move. A close to grasp squeezes with ``grip_force_n``."""
         ...
 
     def wait(self, seconds: float) -> None:

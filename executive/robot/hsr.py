@@ -35,6 +35,9 @@ JOINT_LIMITS: dict[str, tuple[float, float]] = {
 
 MAX_THROW_M = 0.135
 """Largest distance between the jaws: each finger opens 67.5 mm from the centre."""
+GRIP_FORCE_N = 20.0
+"""The force a grasp squeezes with unless the program asks for less (HSR's gripper takes a
+grasp force, as its ``apply_force``)."""
 
 BASE_RADIUS_M = 0.215
 ARM_LIFT_ORIGIN_Z_M = 0.340

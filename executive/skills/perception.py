@@ -440,6 +440,13 @@ def span_along(detection: Detection, theta: float) -> float:
     return float(np.percentile(along, 98) - np.percentile(along, 2))
 
 
+def largest_span(detection: Detection, directions: int = 12) -> float:
+    """Return the detection's largest extent (metres) on the floor: the widest ``span_along``
+    over ``directions`` directions evenly spread over half a turn."""
+    return max(span_along(detection, theta)
+               for theta in np.linspace(0.0, np.pi, directions, endpoint=False))
+
+
 def colour_contrast(rgb: np.ndarray, floor: np.ndarray) -> np.ndarray:
     """Return each pixel's chromaticity distance from the median chromaticity of the pixels
     in ``floor`` (a boolean mask); 0 for pixels too dark to judge. Chromaticity (each channel

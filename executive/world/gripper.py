@@ -9,24 +9,25 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pybullet as p
 
-from ..robot.hsr import ARC_JOINTS, FINGER_JOINTS
+from ..robot.hsr import ARC_JOINTS, FINGER_JOINTS, GRIP_FORCE_N
 from .effects import GripperCommand
 from .faults import SLIPPERY_FRICTION, WorldFaults
 from .physics import GRIP_SOLVER_ITERATIONS, LIGHT_PART_KG, SOLVER_ITERATIONS, TIME_STEP_S
 from .reality import Reality
-from .robot import Robot
+from .robot import MAX_FORCE, Robot
 
 if TYPE_CHECKING:
     from .world import World
 
 OPEN_FORCE_SCALE = 5.0
-GRIP_FORCE_SCALE = 0.67
-"""The jaws close at two thirds of the fingers' rated force (20 N a pad). The pads and parts are
-rigid here: at 30 N a part of a few grams is pressed 2-5 mm into the pads, and the solver's
-pushing out spins it between them (a U clip of 3 g squeezed out of the jaws on every grasp).
-At 10 N the 0.9 kg hard-case block fell once in each of two runs; at 15 N a 200 g battery box
-turned in the jaws on the way and was released beside its bin (the ik_tuned controller's
-carry); 20 N kept both, and lets the clip out a little more often than 15 N (docs/world.md)."""
+FINGER_RATED_N = MAX_FORCE["finger_l"]
+"""The most a finger motor pushes with; a grasp asks for part of it (``GRIP_FORCE_N``, 20 N
+unless told less). The pads and parts are rigid here: at 30 N a part of a few grams is pressed
+2-5 mm into the pads, and the solver's pushing out spins it between them (a U clip of 3 g
+squeezed out of the jaws on every grasp, and still carried round by 1.1 rad, median, and let out
+on 7 of 8 carries at 20 N). At 10 N the 0.9 kg hard-case block fell once in each of two runs; at
+15 N a 200 g battery box turned in the jaws on the way and was released beside its bin (the
+ik_tuned controller's carry); 20 N kept both (docs/world.md)."""
 SQUEEZE_M = 0.015
 SURFACE_STIFFNESS_N_PER_M = 500.0
 SURFACE_PRESS_M = 0.02
@@ -57,9 +58,11 @@ class Gripper:
     _slippery: dict[int, float]
 
     def command_gripper(self, width_m: float, timeout_s: float = 3.0,
-                        follow_surface: bool = False) -> float:
+                        follow_surface: bool = False,
+                        grip_force_n: float = GRIP_FORCE_N) -> float:
         """Drive the jaws towards ``width_m`` (force-limited) until they stop; return the
-        measured width. Closing on an object stops the jaws early: that is not an error.
+        measured width. Closing on an object stops the jaws early: that is not an error; a
+        close to grasp squeezes with ``grip_force_n`` (at most ``FINGER_RATED_N``).
 
         ``follow_surface`` closes slowly with the finger tips kept on the surface they rest on:
         the arm lift is compliant meanwhile (``_comply_lift``), however the tips rise or fall
@@ -78,12 +81,16 @@ class Gripper:
             self.wait(command.delay_s)
         half = float(np.clip(command.width_m / 2, 0.0, 0.0675))
         self.restore_friction()  # a slip fault spoils one grasp, not the object for good
-        self.robot.anchor_grip(closing_to_grasp, command.pad_friction)
+        if closing_to_grasp:
+            self.robot.anchor_grip(True, command.pad_friction)
+        else:
+            self._let_go(self.truth.held_objects())
         opening = 2 * half > self.robot.gripper_width()
         speed = (SURFACE_CLOSING_SCALE if follow_surface else 1.0) * command.speed_scale
+        grip_scale = min(grip_force_n, FINGER_RATED_N) / FINGER_RATED_N
         # The jaws grip force-limited but open with all the motor has (OPEN_FORCE_SCALE).
         self.robot.hold({"finger_l": half, "finger_r": half},
-                        force_scale=(OPEN_FORCE_SCALE if opening else GRIP_FORCE_SCALE)
+                        force_scale=(OPEN_FORCE_SCALE if opening else grip_scale)
                         * command.force_scale,
                         velocity_scale=speed)
         last, still = self.robot.gripper_width(), 0
@@ -100,7 +107,7 @@ class Gripper:
             if release is not None:
                 release()
         if closing_to_grasp:
-            self._squeeze(speed, GRIP_FORCE_SCALE * command.force_scale)
+            self._squeeze(speed, grip_scale * command.force_scale)
             light = 0.0 < self.truth.payload_kg() < LIGHT_PART_KG
             self.set_solver_iterations(GRIP_SOLVER_ITERATIONS if light else SOLVER_ITERATIONS)
         return self.measured_gripper_width()
@@ -152,11 +159,20 @@ class Gripper:
     def make_slippery(self) -> None:
         """Let go of the grip's anchors and make every held object slippery (a fault), until
         ``restore_friction``."""
-        self.robot.anchor_grip(False)
-        for body in self.truth.held_objects():
+        held = self.truth.held_objects()
+        for body in held:
             self._slippery[body] = self.objects[body].physics.friction
             p.changeDynamics(body, -1, lateralFriction=SLIPPERY_FRICTION,
                              physicsClientId=self.client)
+        self._let_go(held)
+
+    def _let_go(self, held: list[int]) -> None:
+        """Take the grip's anchors and the pads' friction away, from the ``held`` objects too:
+        their contact points are made anew (``Robot.forget_contacts``). Kept, they hold the
+        grip's friction and anchors, and a part released over its bin stays on one open pad
+        and rides up with the hand (a 200 g battery box did, after a re-grasp)."""
+        self.robot.anchor_grip(False)
+        for body in held:
             self.robot.forget_contacts(body)
 
     def restore_friction(self) -> None:

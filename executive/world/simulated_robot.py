@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..geometry import planar, wrap_angle
-from ..robot.hsr import BASE_JOINTS
+from ..robot.hsr import BASE_JOINTS, GRIP_FORCE_N
 from ..robot.observation import Observation
 from .camera import Frame
 from .robot import forward_kinematics
@@ -99,11 +99,13 @@ class SimulatedRobot:
         at the start of the last guarded move."""
         return self._world.contact_force()
 
-    def command_gripper(self, width_m: float, follow_surface: bool = False) -> float:
+    def command_gripper(self, width_m: float, follow_surface: bool = False,
+                        grip_force_n: float = GRIP_FORCE_N) -> float:
         """Open or close the jaws towards ``width_m``; return the measured width. With
         ``follow_surface`` the arm lift, made compliant, keeps the finger tips lightly on what
-        they rest on while the jaws move."""
-        return self._world.command_gripper(width_m, follow_surface=follow_surface)
+        they rest on while the jaws move. A close to grasp squeezes with ``grip_force_n``."""
+        return self._world.command_gripper(width_m, follow_surface=follow_surface,
+                                           grip_force_n=grip_force_n)
 
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` of robot time pass."""

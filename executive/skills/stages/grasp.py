@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ...robot.contract import RobotInterface
 from ...robot.errors import MotionTimeout
-from ...robot.hsr import FINGER_LENGTH_M, TCP_FROM_PALM_M
+from ...robot.hsr import FINGER_LENGTH_M, GRIP_FORCE_N, TCP_FROM_PALM_M
 from .. import control
 from ..control import GraspPose
 from ..failures import SkillFailure
@@ -26,6 +26,12 @@ gripping a taller object at its very bottom edge (a lidded box) can hook it on a
 FLOOR_GRASP_MAX_HEIGHT_M = 0.022
 """Objects seen this tall or taller keep their planned height, however low: taken from the floor,
 the pads would meet a foot or flange at the bottom (a knob's skirt) instead of the body."""
+SMALL_PART_M = 0.045
+"""A part seen no larger than this across (``perception.largest_span``) is gripped gently."""
+LIGHT_GRIP_FORCE_N = 10.0
+"""The grip for small parts. Every catalogue part no wider than 45 mm in any direction on the
+floor weighs 25 g or less, which 10 N holds many times over; the full grip spins a 3 g U clip
+between the rigid pads until it falls (7 of 8 carries at 20 N, none at 10 N: docs/world.md)."""
 TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 FLOOR_PROBE_M = 0.015
 """A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
@@ -37,11 +43,19 @@ FLOOR_BAND_M = 0.012
 the lift's own error stays within about 7 mm."""
 
 
+def grip_force_for(span_m: float) -> float:
+    """Return the grip force (N) for a part seen ``span_m`` across at its largest:
+    LIGHT_GRIP_FORCE_N up to SMALL_PART_M, else the hand's full GRIP_FORCE_N."""
+    return LIGHT_GRIP_FORCE_N if span_m <= SMALL_PART_M else GRIP_FORCE_N
+
+
 def grasp(robot: RobotInterface, candidate: GraspCandidate,
-          object_height_m: float | None = None, signals: Signals = DISCARD) -> float:
-    """Open, descend in the cylinder posture, close; return the measured jaw width. A grasp
-    planned below FLOOR_GRASP_TCP_M is taken from the floor (``_grasp_from_floor``) unless the
-    object was seen FLOOR_GRASP_MAX_HEIGHT_M tall or taller (``object_height_m``).
+          object_height_m: float | None = None, signals: Signals = DISCARD,
+          grip_force_n: float = GRIP_FORCE_N) -> float:
+    """Open, descend in the cylinder posture, close with ``grip_force_n``; return the measured
+    jaw width. A grasp planned below FLOOR_GRASP_TCP_M is taken from the floor
+    (``_grasp_from_floor``) unless the object was seen FLOOR_GRASP_MAX_HEIGHT_M tall or taller
+    (``object_height_m``).
 
     Raises SkillFailure grasp.collision when the hand is blocked on the way down and grasp.miss
     when the jaws close on nothing. Notes ``floor_grasp``, for a floor grasp ``touch_height_mm``
@@ -58,9 +72,9 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate,
     from_floor = pose.z < FLOOR_GRASP_TCP_M and low_object
     signals.note("floor_grasp", from_floor)
     if from_floor:
-        return _grasp_from_floor(robot, candidate, above, signals)
+        return _grasp_from_floor(robot, candidate, above, signals, grip_force_n)
     _descend(robot, above, control.cylinder_lift(robot, pose.z))
-    return _close_on_object(robot, candidate, signals=signals)
+    return _close_on_object(robot, candidate, grip_force_n, signals=signals)
 
 
 def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
@@ -76,7 +90,7 @@ def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
 
 
 def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
-                      above: dict[str, float], signals: Signals) -> float:
+                      above: dict[str, float], signals: Signals, grip_force_n: float) -> float:
     """Descend until the tips touch the floor, then close keeping them on it; return the
     jaw width. Raises SkillFailure grasp.collision when the tips touch down on the object,
     grasp.miss when the jaws close on nothing."""
@@ -88,15 +102,17 @@ def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
         robot.move_joints(above)
         raise SkillFailure("grasp.collision", f"the tips touched down {touched_at * 1e3:.0f} mm "
                            "above the floor: they are on the object")
-    return _close_on_object(robot, candidate, follow_surface=True, signals=signals)
+    return _close_on_object(robot, candidate, grip_force_n, follow_surface=True,
+                            signals=signals)
 
 
-def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
+def _close_on_object(robot: RobotInterface, candidate: GraspCandidate, grip_force_n: float,
                      follow_surface: bool = False, signals: Signals = DISCARD) -> float:
-    """Close the jaws (the tips kept on the floor with ``follow_surface``); return the width.
+    """Close the jaws with ``grip_force_n`` (the tips kept on the floor with
+    ``follow_surface``); return the width.
     Raises SkillFailure grasp.miss when they close on nothing, grasp.collision when they
     cannot close at all (the hand sits on the object)."""
-    width = robot.command_gripper(0.0, follow_surface=follow_surface)
+    width = robot.command_gripper(0.0, follow_surface=follow_surface, grip_force_n=grip_force_n)
     signals.note("close_width_mm", 1e3 * width, 2)
     if width < EMPTY_JAWS_M:
         control.lift(robot, 0.1)
@@ -110,9 +126,10 @@ def _close_on_object(robot: RobotInterface, candidate: GraspCandidate,
 
 
 def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
-                     controller: control.Controller, signals: Signals = DISCARD) -> float:
+                     controller: control.Controller, signals: Signals = DISCARD,
+                     grip_force_n: float = GRIP_FORCE_N) -> float:
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
-    descend, close; return the measured jaw width.
+    descend, close with ``grip_force_n``; return the measured jaw width.
 
     Raises SkillFailure grasp.collision when the hand is blocked, grasp.miss when the jaws
     close on nothing.
@@ -125,4 +142,4 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
         controller.reach(robot, pose)
     except MotionTimeout:
         raise SkillFailure("grasp.collision", "the hand was blocked on its way down") from None
-    return _close_on_object(robot, candidate, signals=signals)
+    return _close_on_object(robot, candidate, grip_force_n, signals=signals)
