@@ -24,10 +24,10 @@ FINGER_RATED_N = MAX_FORCE["finger_l"]
 """The most a finger motor pushes with; a grasp asks for part of it (``GRIP_FORCE_N``, 20 N
 unless told less). The pads and parts are rigid here: at 30 N a part of a few grams is pressed
 2-5 mm into the pads, and the solver's pushing out spins it between them (a U clip of 3 g
-squeezed out of the jaws on every grasp, and still carried round by 1.1 rad, median, and let out
-on 7 of 8 carries at 20 N). At 10 N the 0.9 kg hard-case block fell once in each of two runs; at
-15 N a 200 g battery box turned in the jaws on the way and was released beside its bin (the
-ik_tuned controller's carry); 20 N kept both (docs/world.md)."""
+squeezed out of the jaws on every grasp; at 20 N it still turned 1.1 rad, median, in the jaws
+and fell on 7 of 8 single-part runs). At 10 N the 0.9 kg hard-case block fell once in each of
+two runs; at 15 N a 200 g battery box turned in the jaws on the way and was released beside its
+bin (the ik_tuned controller's carry); 20 N kept both (docs/world.md)."""
 SQUEEZE_M = 0.015
 SURFACE_STIFFNESS_N_PER_M = 500.0
 SURFACE_PRESS_M = 0.02

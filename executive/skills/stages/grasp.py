@@ -31,7 +31,8 @@ SMALL_PART_M = 0.045
 LIGHT_GRIP_FORCE_N = 10.0
 """The grip for small parts. Every catalogue part no wider than 45 mm in any direction on the
 floor weighs 25 g or less, which 10 N holds many times over; the full grip spins a 3 g U clip
-between the rigid pads until it falls (7 of 8 carries at 20 N, none at 10 N: docs/world.md)."""
+between the rigid pads until it falls (on 7 of 8 single-part runs at 20 N, 2 of 18 at 10 N:
+docs/world.md)."""
 TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 FLOOR_PROBE_M = 0.015
 """A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
