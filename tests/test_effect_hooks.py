@@ -5,6 +5,7 @@ own latency, and a random stream of each effect's own."""
 import numpy as np
 import pybullet as p
 import pytest
+from finger_spy import finger_force_scales
 
 from executive.robot.camera import XTION
 from executive.robot.hsr import GRIP_FORCE_N, JOINT_LIMITS
@@ -199,15 +200,7 @@ def test_late_slow_jaws_take_longer_to_close():
 def test_grip_force_and_pad_wear_reach_the_fingers():
     effects = [GripForce(scale=0.5), PadWear(scale=0.4)]
     with World(seed=0, reality=Reality(effects)) as world:
-        scales = []
-        hold = world.robot.hold
-
-        def spying_hold(targets, force_scale=1.0, velocity_scale=1.0):
-            if "finger_l" in targets:
-                scales.append(force_scale)
-            hold(targets, force_scale, velocity_scale)
-
-        world.robot.hold = spying_hold
+        scales = finger_force_scales(world)
         world.command_gripper(0.0)
         link = world.robot.links["finger_l_link"]
         friction = p.getDynamicsInfo(world.robot.body, link, physicsClientId=world.client)[1]

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from finger_spy import finger_force_scales
 
 from executive.robot.errors import MotionTimeout
 from executive.robot.hsr import ARM_JOINTS, GRIP_FORCE_N, JOINT_LIMITS, MAX_THROW_M
@@ -78,19 +79,8 @@ def test_a_blocked_motion_times_out(world):
 
 
 def test_a_grasp_closes_with_the_grip_force_it_asks_for(world):
-    scales = []
-    hold = world.robot.hold
-
-    def spying_hold(targets, force_scale=1.0, velocity_scale=1.0):
-        if "finger_l" in targets:
-            scales.append(force_scale)
-        hold(targets, force_scale, velocity_scale)
-
-    world.robot.hold = spying_hold
-    try:
-        SimulatedRobot(world).command_gripper(0.0, grip_force_n=LIGHT_GRIP_FORCE_N)
-    finally:
-        world.robot.hold = hold
+    scales = finger_force_scales(world)
+    SimulatedRobot(world).command_gripper(0.0, grip_force_n=LIGHT_GRIP_FORCE_N)
     assert scales and all(s == pytest.approx(LIGHT_GRIP_FORCE_N / FINGER_RATED_N)
                           for s in scales)
 
