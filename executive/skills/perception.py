@@ -443,8 +443,12 @@ def span_along(detection: Detection, theta: float) -> float:
 def largest_span(detection: Detection, directions: int = 12) -> float:
     """Return the detection's largest extent (metres) on the floor: the widest ``span_along``
     over ``directions`` directions evenly spread over half a turn."""
-    return max(span_along(detection, theta)
-               for theta in np.linspace(0.0, np.pi, directions, endpoint=False))
+    if len(detection.points) < 2:
+        return 0.0
+    theta = np.linspace(0.0, np.pi, directions, endpoint=False)
+    along = detection.footprint @ np.stack([np.cos(theta), np.sin(theta)])
+    low, high = np.percentile(along, [2, 98], axis=0)
+    return float(np.max(high - low))
 
 
 def colour_contrast(rgb: np.ndarray, floor: np.ndarray) -> np.ndarray:
