@@ -4,12 +4,18 @@ import numpy as np
 import pytest
 
 from executive.robot.observation import Observation
-from executive.robot.site import workspace_bounds
+from executive.robot.site import bin_centres, workspace_bounds
+from executive.skills import control
 from executive.skills.classify import AppearanceClassifier, ModelFileError
 from executive.skills.grasping import PcaPlanner, filter_excluded
 from executive.skills.grasping.planner import NoGrasp
-from executive.skills.perception import fit_floor, segment
-from executive.skills.stages.perceive import survey_posture
+from executive.skills.perception import Detection, fit_floor, segment, top_centre
+from executive.skills.stages.perceive import (
+    CLOSE_TILT_DEG,
+    pickable_off_workspace,
+    search_area,
+    survey_posture,
+)
 from executive.world.catalogue.objects import by_id
 from executive.world.catalogue.scene import choose_machine_shop, scatter
 from executive.world.reality import load_reality, reality_path
@@ -130,3 +136,54 @@ def test_replanning_skips_a_grasp_that_failed():
     assert np.hypot(second.pose.x - first.pose.x, second.pose.y - first.pose.y) > 0.01
     with pytest.raises(NoGrasp):
         filter_excluded([first], [first.pose])
+
+
+def test_a_look_off_the_workspace_finds_a_fallen_part_but_not_the_bins_nor_one_at_a_wall():
+    world = World(seed=0, reality=load_reality(reality_path("hsr")))
+    bx, by = bin_centres()["box"]
+    wall_x = bx + 0.16  # the bin's front wall, outside
+    free_xy = np.array([wall_x + 0.2, by + 0.12])
+    at_wall_xy = np.array([wall_x + 0.04, by - 0.12])  # its near side 1.5 cm from the wall
+    for x, y in (free_xy, at_wall_xy):
+        world.add_object(by_id("screw_box_1"), x, y, np.pi / 2)
+    world.settle(0.5)
+    robot = SimulatedRobot(world)
+    look_at = np.array([wall_x + 0.12, by])
+    with world:
+        robot.move_joints(control.LOOK)
+        control.face(robot, look_at)
+        control.align_cylinder(robot, look_at)
+        robot.move_joints(survey_posture(CLOSE_TILT_DEG))
+        obs = robot.capture()
+    region, keep_out = search_area(look_at)
+    assert keep_out is not None and search_area(np.array([1.0, 0.0]))[1] is None
+    found = segment(obs, region, robot.base_pose()[:2], np.random.default_rng(0),
+                    keep_out=keep_out)
+    world.close()
+    # The bin's walls, and the part at the wall, are out of reach; the fallen part is found.
+    near_wall = [d for d in found if np.hypot(*(d.centroid[:2] - at_wall_xy)) < 0.03]
+    assert near_wall and not pickable_off_workspace(near_wall)
+    (pickable,) = pickable_off_workspace(found)
+    assert np.hypot(*(pickable.centroid[:2] - free_xy)) < 0.03
+
+
+def _points_detection(points: np.ndarray) -> Detection:
+    return Detection(np.zeros((2, 2), bool), points, points.mean(axis=0), float(points[:, 2].max()),
+                     (0, 0, 1, 1))
+
+
+def test_a_tall_objects_top_is_where_it_stands_however_its_depth_edge_trails():
+    rng = np.random.default_rng(0)
+    angle = rng.uniform(0, 2 * np.pi, 400)
+    radius = 0.03 * np.sqrt(rng.uniform(0, 1, 400))
+    top = np.stack([1.0 + radius * np.cos(angle), radius * np.sin(angle), np.full(400, 0.18)], 1)
+    near_side = np.stack([np.full(300, 0.97), rng.uniform(-0.03, 0.03, 300),
+                          rng.uniform(0.0, 0.18, 300)], 1)
+    z = rng.uniform(0.0, 0.12, 300)  # mixed pixels trailing away from the camera, falling
+    trail = np.stack([1.03 + (0.18 - z) * 0.5, rng.uniform(-0.02, 0.02, 300), z], 1)
+    can = _points_detection(np.concatenate([top, near_side, trail]))
+    assert abs(can.centroid[0] - 1.0) > 0.01
+    assert np.hypot(*(top_centre(can) - [1.0, 0.0])) < 0.01
+    flat = _points_detection(np.stack([rng.uniform(0.9, 1.1, 300), rng.uniform(-0.02, 0.02, 300),
+                                   rng.uniform(0.004, 0.009, 300)], 1))
+    assert np.allclose(top_centre(flat), flat.centroid[:2])

@@ -40,11 +40,10 @@ def test_both_objects_go_to_the_bins_of_their_classes(recorded):
     report = recorded[0].report
     assert report["placed_correct"] == 2 and report["status"] == "success"
     assert {o["bin"] for o in report["objects"]} == {"tube", "box"}
-    # Seed 5 repeats exactly: each at its first grasp. One close view ties with its survey on
-    # the class (perceive.misclassify), and a second look settles it before any grasp; the
-    # empty floor ends the run.
+    # Seed 5 repeats exactly: each at its first grasp, the class settled by the survey and
+    # the close view; the empty floor ends the run.
     assert [o["attempts"] for o in report["objects"]] == [1, 1] and report["attempts"] == 2
-    assert report["failures_by_kind"] == {"perceive.misclassify": 1, "perceive.empty": 2}
+    assert report["failures_by_kind"] == {"perceive.empty": 2}
 
 
 def test_the_same_mission_and_seed_give_the_same_outcome(recorded, mission_path):

@@ -13,7 +13,7 @@ from executive.skills.grasping import GraspCandidate
 from executive.skills.stages.drop import check_release, drop
 from executive.skills.stages.grasp import grasp
 from executive.skills.stages.home import HOME, return_home
-from executive.skills.stages.transport import bin_for, transport
+from executive.skills.stages.transport import BIN_LANE_M, Dropped, bin_for, transport
 from executive.skills.stages.verify import LIFT_CHECK_M, LOST_GRIP_M, verify_lift
 from executive.world.catalogue.objects import by_id
 from executive.world.layout import BIN_HEIGHT_M, BIN_INNER_M
@@ -150,3 +150,21 @@ def test_transport_raises_transport_drop_when_the_object_falls_on_the_way():
         world.settle(1.0)
         assert world.truth.held_objects() == []
         assert world.truth.bin_of(body) is None  # it fell short of the bin
+
+
+def test_transport_halts_the_base_where_the_object_falls_and_says_where_it_lies():
+    world, robot, body, width = _held_box()
+    bin_xy = bin_for("box", bin_centres())
+    with world:
+        world.faults.arm("drop")
+        with pytest.raises(Dropped) as failure:
+            transport(robot, bin_xy, width)
+        world.settle(1.0)
+        landed = world.truth.object_position(body)[:2]
+        assert np.hypot(*(failure.value.fell_at_xy - landed)) < 0.12
+        # The base stopped on the fall, early in its turn towards the lane (2.7 rad).
+        lane = bin_xy + np.array([BIN_LANE_M, 0.0])
+        x, y, yaw = _true_base_pose(world)
+        assert abs(np.arctan2(lane[1] - y, lane[0] - x) - yaw) > 1.5
+        # ... and the robot knows where it stopped: the believed pose is the true one.
+        assert np.allclose(robot.base_pose()[:2], _true_base_pose(world)[:2], atol=0.02)

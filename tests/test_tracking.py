@@ -38,6 +38,17 @@ def test_a_nudged_object_keeps_its_track_once_disturbed():
     assert moved.track == wrench.track
 
 
+def test_an_object_dropped_on_the_way_is_found_where_it_fell_with_its_attempts():
+    book = TrackBook(CLASSES)
+    (wrench,) = book.observe([seen(1.0, 0.0)])
+    book.get(wrench.track).filter.predict(0.0)
+    book.dropped(wrench.track, np.array([0.8, -0.7]))
+    (fallen, other) = book.observe([seen(0.86, -0.64), seen(1.0, 0.0, 0.05, "box")])
+    assert fallen.track == wrench.track
+    assert other.track != wrench.track  # the place it was picked from holds another object
+    assert np.allclose(book.get(wrench.track).position[:2], [0.86, -0.64], atol=0.01)
+
+
 def test_an_undisturbed_object_far_from_its_track_is_another_object():
     book = TrackBook(CLASSES)
     (a,) = book.observe([seen(1.0, 0.0)])

@@ -16,7 +16,8 @@ BACK_OFF_M = 0.25
 PUSHING_STAGES = ("align", "grasp", "verify")
 """A failure in these stages may have pushed the object: its track's gate widens."""
 DROPPED_M = 0.8
-"""An object dropped on the way to a bin lies somewhere under the path the hand took."""
+"""An object let go of on the way to a bin, other than by a watched drop, lies somewhere
+under the path the hand took."""
 
 
 class Recover(py_trees.behaviour.Behaviour):
@@ -60,7 +61,7 @@ class Recover(py_trees.behaviour.Behaviour):
         if decision.action == "finish":
             self.bb.set(keys.FINISHED, True)
             return Status.SUCCESS
-        self._apply(decision.action, stage)
+        self._apply(decision.action, kind, stage)
         try:
             ctx.set_deadline(ctx.robot.time_s + ctx.timeouts_s.get("return", 120.0))
             ctx.retreat(BACK_OFF_M if decision.action == "back_off_retry" else 0.0)
@@ -72,13 +73,14 @@ class Recover(py_trees.behaviour.Behaviour):
             ctx.set_deadline(None)
         return Status.SUCCESS
 
-    def _apply(self, action: str, stage: str) -> None:
+    def _apply(self, action: str, kind: str, stage: str) -> None:
         ctx = self.context
         track = getattr(ctx.recovery.ledger.target, "track", None)
         if track is not None:
             if stage in PUSHING_STAGES:
                 ctx.tracks.disturb(track)
-            elif stage == "transport":
+            elif stage == "transport" and kind != "transport.drop":
+                # A drop's track already predicts where the hand lost it (Transport).
                 ctx.tracks.disturb(track, DROPPED_M)
             if action == "skip_object":
                 ctx.tracks.end(track, "given_up")

@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..robot.site import workspace_bounds
+from ..robot.site import on_workspace
 from ..world.world import World
 
 TABLE_III_ROWS = {
@@ -45,11 +45,6 @@ def table_iii_rows(stage_seconds: Mapping[str, float], placed: int) -> dict[str,
             for row, stages in TABLE_III_ROWS.items()}
 
 
-def _on_workspace(position: np.ndarray) -> bool:
-    (x0, x1), (y0, y1) = workspace_bounds()
-    return x0 <= position[0] <= x1 and y0 <= position[1] <= y1
-
-
 def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
                  context, status: str, truths: Sequence[dict]) -> dict:
     """Return the report of a finished run (see docs/missions.md for its fields); ``truths``
@@ -65,7 +60,7 @@ def build_report(mission, seed: int, world: World, bodies: Sequence[int], log,
         tried = attempts.get(spec.id, 0)
         if found is not None:
             fate = "placed"
-        elif tried or not _on_workspace(world.truth.object_position(body)):
+        elif tried or not on_workspace(world.truth.object_position(body)):
             fate = "failed"
         else:
             fate = "left"

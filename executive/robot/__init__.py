@@ -2,7 +2,7 @@
 
 - ``contract``: the ``RobotInterface`` protocol, observations in, commands out;
 - ``observation``: camera frames, encoder readings, jaw width, wrist force;
-- ``errors``: ``MotionTimeout`` and ``DeadlineExceeded``;
+- ``errors``: ``MotionTimeout``, ``DeadlineExceeded`` and ``HoldLost``;
 - ``hsr``: the HSR's published figures and joint names;
 - ``camera``: the pinhole model (Xtion Pro Live), deprojection and projection;
 - ``site``: the map: workspace and class bins;
@@ -12,7 +12,7 @@ Nothing here imports the simulator: ``world/`` implements the contract.
 """
 
 from .contract import RobotInterface
-from .errors import DeadlineExceeded, MotionTimeout
+from .errors import DeadlineExceeded, HoldLost, MotionTimeout
 from .observation import Observation
 
-__all__ = ["DeadlineExceeded", "MotionTimeout", "Observation", "RobotInterface"]
+__all__ = ["DeadlineExceeded", "HoldLost", "MotionTimeout", "Observation", "RobotInterface"]

@@ -61,8 +61,10 @@ class RobotInterface(Protocol):
         current readings updated with ``rest``."""
         ...
 
-    def move_base(self, delta: Sequence[float]) -> None:
-        """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout."""
+    def move_base(self, delta: Sequence[float], hold_width_m: float | None = None) -> None:
+        """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout. With
+        ``hold_width_m`` the jaws are watched on the way: the base halts where it is as soon
+        as they close under that width, and HoldLost is raised (what they held fell there)."""
         ...
 
     def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0,

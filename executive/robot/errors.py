@@ -9,3 +9,8 @@ class MotionTimeout(RuntimeError):
 
 class DeadlineExceeded(RuntimeError):
     """The robot's clock passed the deadline set for the current stage."""
+
+
+class HoldLost(RuntimeError):
+    """A base motion watching the jaws halted where it was: they closed under the width they
+    were to stay above, so what they held has fallen."""

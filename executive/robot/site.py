@@ -24,6 +24,12 @@ def workspace_bounds() -> tuple[tuple[float, float], tuple[float, float]]:
     return (cx - h, cx + h), (cy - h, cy + h)
 
 
+def on_workspace(xy: np.ndarray) -> bool:
+    """Return True when the floor point ``xy`` lies inside the workspace."""
+    (x0, x1), (y0, y1) = workspace_bounds()
+    return bool(x0 <= xy[0] <= x1 and y0 <= xy[1] <= y1)
+
+
 def bin_centres() -> dict[str, tuple[float, float]]:
     """Return the floor position of each class's bin: a row behind the robot's start."""
     return {cls: (-0.75, (i - 2) * 0.45) for i, cls in enumerate(CLASSES)}

@@ -112,16 +112,17 @@ def cylinder_lift(robot: RobotInterface, z: float) -> float:
     return z - robot.model_transform("hand_tcp_link", q)[2, 3]
 
 
-def align_cylinder(robot: RobotInterface, target_xy: np.ndarray) -> np.ndarray:
+def align_cylinder(robot: RobotInterface, target_xy: np.ndarray,
+                   hold_width_m: float | None = None) -> np.ndarray:
     """Translate the base (no turn) so the cylinder axis stands over ``target_xy``; return
-    the commanded delta."""
+    the commanded delta. ``hold_width_m`` watches the jaws on the way (``move_base``)."""
     x, y, yaw = robot.base_pose()
     axis_world = apply(planar(x, y, yaw), np.array([*cylinder_axis_in_base(robot), 0.0]))[:2]
     world_shift = np.asarray(target_xy) - axis_world
     c, s = np.cos(yaw), np.sin(yaw)
     delta = np.array([c * world_shift[0] + s * world_shift[1],
                       -s * world_shift[0] + c * world_shift[1], 0.0])
-    robot.move_base(delta)
+    robot.move_base(delta, hold_width_m=hold_width_m)
     return delta
 
 
@@ -199,11 +200,13 @@ def lift(robot: RobotInterface, height_m: float) -> None:
     robot.move_joints({"arm_lift": min(q["arm_lift"] + height_m, 0.69)})
 
 
-def face(robot: RobotInterface, xy: np.ndarray) -> np.ndarray:
-    """Turn the base on the spot to face ``xy``; return the commanded delta."""
+def face(robot: RobotInterface, xy: np.ndarray, hold_width_m: float | None = None
+         ) -> np.ndarray:
+    """Turn the base on the spot to face ``xy``; return the commanded delta. ``hold_width_m``
+    watches the jaws on the way (``move_base``)."""
     x, y, yaw = robot.base_pose()
     delta = np.array([0.0, 0.0, float(wrap_angle(np.arctan2(xy[1] - y, xy[0] - x) - yaw))])
-    robot.move_base(delta)
+    robot.move_base(delta, hold_width_m=hold_width_m)
     return delta
 
 
@@ -215,10 +218,12 @@ def carry_over(robot: RobotInterface, xy: np.ndarray) -> float:
     return float(np.linalg.norm(align_cylinder(robot, xy)[:2]))
 
 
-def go_to(robot: RobotInterface, pose: np.ndarray) -> float:
-    """Drive the base to ``pose`` (x, y, yaw) as the tracker believes it; return the travel."""
-    face(robot, pose[:2])
+def go_to(robot: RobotInterface, pose: np.ndarray, hold_width_m: float | None = None) -> float:
+    """Drive the base to ``pose`` (x, y, yaw) as the tracker believes it; return the travel.
+    ``hold_width_m`` watches the jaws on the way (``move_base``)."""
+    face(robot, pose[:2], hold_width_m)
     delta = between_planar(robot.base_pose(), pose)
-    robot.move_base((delta[0], delta[1], 0.0))
-    robot.move_base((0.0, 0.0, float(wrap_angle(pose[2] - robot.base_pose()[2]))))
+    robot.move_base((delta[0], delta[1], 0.0), hold_width_m=hold_width_m)
+    robot.move_base((0.0, 0.0, float(wrap_angle(pose[2] - robot.base_pose()[2]))),
+                    hold_width_m=hold_width_m)
     return float(np.hypot(delta[0], delta[1]))

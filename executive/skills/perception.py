@@ -16,6 +16,7 @@ gradient, and heaps split at depth steps (``regions.py``). docs/perception.md ha
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import cv2
@@ -91,6 +92,15 @@ RECORDED = SegmentSettings(ransac_iterations=400, level_cos=math.cos(math.radian
                            support_share=0.5, support_extent=True, border_px=4,
                            adaptive_colour=True, split_step_m=0.008, min_area_px=80)
 """For frames of a physical sensor: see docs/perception.md for what each rule fixed."""
+
+
+TOP_BAND_SHARE = 0.25
+TOP_BAND_MIN_M = 0.01
+"""``top_centre``'s band below an object's top: a quarter of its height, a centimetre at least
+(the depth noise on a flat part's top)."""
+
+KeepOut = Callable[[np.ndarray], np.ndarray]
+"""A test of floor points (N, 2), world frame: True where no object is to be looked for."""
 
 
 @dataclass(frozen=True)
@@ -241,24 +251,28 @@ class Segmentation:
 
 def segment(obs: Observation, workspace: tuple[tuple[float, float], tuple[float, float]],
             base_xy: np.ndarray, rng: np.random.Generator,
-            signals: Signals = DISCARD, settings: SegmentSettings = MISSION) -> list[Detection]:
-    """Return the objects standing on the floor inside ``workspace`` ((x0, x1), (y0, y1)).
+            signals: Signals = DISCARD, settings: SegmentSettings = MISSION,
+            keep_out: KeepOut | None = None) -> list[Detection]:
+    """Return the objects standing on the floor inside ``workspace`` ((x0, x1), (y0, y1)),
+    less the floor points ``keep_out`` names (none without it).
 
     Depth is median-filtered first (the Xtion's noise is per pixel); a region is an object when
     it covers at least MIN_AREA_PX pixels more than MIN_HEIGHT_M above the fitted floor. The
     floor fit and the floor's colour are noted in ``signals`` (``note_floor``). Raises
     ValueError when fewer than three pixels have depth.
     """
-    return segment_frame(obs, rng, workspace, base_xy, signals, settings).detections
+    return segment_frame(obs, rng, workspace, base_xy, signals, settings, keep_out).detections
 
 
 def segment_frame(obs: Observation, rng: np.random.Generator,
                   workspace: tuple[tuple[float, float], tuple[float, float]] | None = None,
                   base_xy: np.ndarray | None = None, signals: Signals = DISCARD,
-                  settings: SegmentSettings = MISSION) -> Segmentation:
+                  settings: SegmentSettings = MISSION,
+                  keep_out: KeepOut | None = None) -> Segmentation:
     """Return the objects on the floor of ``obs`` with the floor they stand on, as ``segment``
-    finds them, inside ``workspace`` and outside the robot's footprint about ``base_xy`` (None:
-    anywhere). Raises ValueError when fewer than three pixels have depth."""
+    finds them, inside ``workspace``, outside the robot's footprint about ``base_xy`` (None:
+    anywhere) and off the floor points ``keep_out`` names. Raises ValueError when fewer than
+    three pixels have depth."""
     depth = cv2.medianBlur(obs.depth_m.astype(np.float32), 5).astype(np.float64)
     valid = depth > 0
     points = apply(obs.T_world_camera, deproject(depth, obs.intrinsics)).reshape(
@@ -269,6 +283,8 @@ def segment_frame(obs: Observation, rng: np.random.Generator,
                       support_share=settings.support_share, grid=grid)
     height = floor.height(points.reshape(-1, 3)).reshape(depth.shape)
     inside = _inside(points, workspace, base_xy)
+    if keep_out is not None:
+        inside &= ~keep_out(points[..., :2].reshape(-1, 2)).reshape(inside.shape)
     near_floor = valid & inside & (np.abs(height) < MIN_HEIGHT_M)
     note_floor(signals, floor, sample, obs.rgb[near_floor],
                obs.T_world_camera[:2, 3] if base_xy is None else base_xy)
@@ -429,6 +445,20 @@ def footprint(detection: Detection) -> tuple[float, float, float]:
     yaw = float(np.arctan2(vectors[1, -1], vectors[0, -1]))
     yaw = (yaw + np.pi / 2) % np.pi - np.pi / 2
     return float(spans[0]), float(spans[1]), yaw
+
+
+def top_centre(detection: Detection) -> np.ndarray:
+    """Return the floor position (x, y) of the detection's top: the mean of its points within
+    TOP_BAND_SHARE of its height (TOP_BAND_MIN_M at least) below its top. Seen from aside, a
+    tall object's mean point leans towards its near side and along the mixed pixels its depth
+    edge trails away from the camera (a 0.18 m can's by 6 cm at 1.1 m); its top does neither.
+    For a flat object it is the mean point."""
+    z = detection.points[:, 2]
+    if len(z) < 3:
+        return detection.centroid[:2].copy()
+    low, top = np.percentile(z, [2, 98])
+    band = max(TOP_BAND_SHARE * (top - low), TOP_BAND_MIN_M)
+    return detection.footprint[z >= top - band].mean(axis=0)
 
 
 def span_along(detection: Detection, theta: float) -> float:

@@ -44,6 +44,9 @@ CLASS_WEIGHT = 2.0
 (same class, sure) to CLASS_WEIGHT (the track is sure it is another class)."""
 GIVEN_UP_RADIUS_M = 0.1
 """A detection this near an object given up on is that object, whatever the association says."""
+DROP_SPREAD_M = 0.08
+"""Where a part falls from the jaws: the hand was watched and stopped on the fall, but the
+part drops some 0.3 m from a moving hand and may bounce or roll."""
 LOST_AFTER_VIEWS = 2
 """A live track unseen this many views running, at a place the camera saw, is lost."""
 
@@ -162,6 +165,16 @@ class TrackBook:
         """Note that the object may have been pushed up to ``how_far_m``: its position gate
         grows to reach it."""
         self.get(track_id).filter.predict(how_far_m / 2.0)
+
+    def dropped(self, track_id: int, xy: np.ndarray, spread_m: float = DROP_SPREAD_M) -> None:
+        """Note that the object fell from the jaws about floor point ``xy``: its track predicts
+        it there, at the height it rested at before, its gate reaching ``spread_m`` sigma
+        across the floor."""
+        track = self.get(track_id)
+        x, y = np.asarray(xy, dtype=float)[:2]
+        track.filter = ObjectTracker((x, y, track.position[2]),
+                                     np.diag([spread_m**2, spread_m**2, SEEN_SIGMA_M**2]))
+        track.unseen = 0
 
     def end(self, track_id: int, state: str) -> None:
         """End the track as ``placed``, ``given_up`` or ``lost``."""

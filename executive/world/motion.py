@@ -8,7 +8,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from ..geometry import compose_planar
-from ..robot.errors import MotionTimeout
+from ..robot.errors import HoldLost, MotionTimeout
 from ..robot.hsr import ARM_JOINTS, BASE_JOINTS, FINGER_JOINTS, HEAD_JOINTS, JOINT_LIMITS
 from ..robot.tracker import BaseTracker
 from .effects import BaseStep, JointCommand
@@ -34,6 +34,17 @@ def trajectory_duration(delta: np.ndarray, v_max: np.ndarray, a_max: np.ndarray)
     1.875 delta / T, peak acceleration 5.77 delta / T^2)."""
     d = np.abs(delta)
     return float(max(0.05, np.max(1.875 * d / v_max), np.max(np.sqrt(5.774 * d / a_max))))
+
+
+def _fraction_driven(start: np.ndarray, goal: np.ndarray, now: np.ndarray) -> float:
+    """Return how much of the base move from ``start`` to ``goal`` (x, y, yaw) lies behind
+    ``now``, in [0, 1]: the move's projection (a move turns or translates, so its units do not
+    mix)."""
+    travel = goal - start
+    length2 = float(travel @ travel)
+    if length2 <= 0.0:
+        return 1.0
+    return float(np.clip((now - start) @ travel / length2, 0.0, 1.0))
 
 
 class BaseDrift:
@@ -123,24 +134,35 @@ class Motion:
         self._commanded["arm_lift"] -= rise_m
         self._joint_offsets["arm_lift"] += rise_m
 
-    def move_base(self, delta: Sequence[float], timeout_s: float = 60.0) -> None:
+    def move_base(self, delta: Sequence[float], timeout_s: float = 60.0,
+                  hold_width_m: float | None = None) -> None:
         """Move the base by ``delta`` = (dx, dy, dyaw) in its own frame, as odometry measures it.
 
         The reality decides how far the base really goes, for the whole move and step by step
-        along its path; odometry (and so the tracker) records the commanded motion. Raises
-        MotionTimeout when the base does not arrive.
+        along its path; odometry (and so the tracker) records the commanded motion. With
+        ``hold_width_m`` the finger encoders are watched: the base halts as soon as they read
+        the jaws closed under it, odometry records the part of the move driven, and HoldLost
+        is raised. Raises MotionTimeout when the base does not arrive.
         """
         self._latency("base")
         delta = np.asarray(delta, dtype=float)
         executed = self.reality.base_motion(delta)
         executed = self.faults.on_base_motion(self, executed)
-        goal = compose_planar(self.robot.base_pose(), executed)
+        start = np.array(self.robot.base_pose(), dtype=float)
+        goal = compose_planar(start, executed)
         current_yaw = self.robot.position("base_yaw")
         goal[2] = current_yaw + (goal[2] - current_yaw + np.pi) % (2 * np.pi) - np.pi
         targets = dict(zip(BASE_JOINTS, goal, strict=True))
         self.tracker.predict(delta)
         drift = BaseDrift(self.reality, delta) if self.reality.acts_along_path else None
-        self._follow(targets, timeout_s, 1e-4, drift=drift)
+        stop = None if hold_width_m is None else \
+            (lambda: self.measured_gripper_width() < hold_width_m)
+        if not self._follow(targets, timeout_s, 1e-4, stop=stop, drift=drift):
+            return
+        driven = _fraction_driven(start, goal, np.array(self.robot.base_pose(), dtype=float))
+        self.tracker.predict(-(1.0 - driven) * delta)
+        raise HoldLost(f"the jaws closed under {hold_width_m * 1e3:.0f} mm {driven:.0%} of the "
+                       "way through a base move")
 
     def _follow(self, targets: Mapping[str, float], timeout_s: float, tolerance: float,
                 stop: Callable[[], bool] | None = None, drift: BaseDrift | None = None) -> bool:

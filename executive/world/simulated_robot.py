@@ -83,9 +83,11 @@ class SimulatedRobot:
         seed.update(rest or {})
         return self._world.robot.solve_ik("hand_tcp_link", position, quaternion, seed, weights)
 
-    def move_base(self, delta: Sequence[float]) -> None:
-        """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout."""
-        self._world.move_base(delta)
+    def move_base(self, delta: Sequence[float], hold_width_m: float | None = None) -> None:
+        """Move the base by (dx, dy, dyaw) in its own frame. Raises MotionTimeout. With
+        ``hold_width_m``, halts as soon as the finger encoders read the jaws closed under it,
+        and raises HoldLost."""
+        self._world.move_base(delta, hold_width_m=hold_width_m)
 
     def move_joints(self, targets: Mapping[str, float], timeout_s: float = 20.0,
                     stop_force_n: float | None = None) -> bool:

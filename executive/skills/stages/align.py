@@ -13,7 +13,7 @@ from ..classify import AppearanceClassifier
 from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner
-from ..perception import Detection, nearest
+from ..perception import Detection, nearest, top_centre
 from ..signals import DISCARD, Signals
 from ..tracking import TrackBook
 from .perceive import CLOSE_TILT_DEG, look
@@ -54,15 +54,16 @@ def align(robot: RobotInterface, candidate: GraspCandidate, detection: Detection
     (``ambiguous``) with fewer than DECIDE_AFTER_VIEWS views of the object or, untracked,
     when the close view disagrees with the first class, and
     control.ik_fail when the grasp height is outside the arm lift's range. Notes the close
-    view's floor and depth (``look``), ``close_offset_mm`` (where the close view sees the object
-    against where the survey saw it, base frame), and the refined grasp's ``quality`` and
-    ``planned_height_mm``.
+    view's floor and depth (``look``), ``close_offset_mm`` (where the close view sees the
+    object's top against where the survey saw it, ``perception.top_centre``, base frame), and
+    the refined grasp's ``quality`` and ``planned_height_mm``.
     """
     robot.move_joints(control.LOOK)
     control.align_cylinder(robot, candidate.pose.position[:2])
-    scene = look(robot, classifier, rng, tilt_deg=CLOSE_TILT_DEG, signals=signals)
+    scene = look(robot, classifier, rng, tilt_deg=CLOSE_TILT_DEG, signals=signals,
+                 around=candidate.pose.position[:2])
     close = nearest(list(scene.detections), candidate.pose.position[:2])
-    seen = close.centroid[:2] - detection.centroid[:2]
+    seen = top_centre(close) - top_centre(detection)
     c, s = np.cos(robot.base_pose()[2]), np.sin(robot.base_pose()[2])
     signals.note("close_offset_mm", 1e3 * np.array([c * seen[0] + s * seen[1],
                                                     -s * seen[0] + c * seen[1]]), 2)

@@ -11,11 +11,11 @@ from ...geometry import apply
 from ...robot.camera import project
 from ...robot.contract import RobotInterface
 from ...robot.observation import Observation
-from ...robot.site import workspace_bounds
+from ...robot.site import in_a_bin_footprint, on_workspace, workspace_bounds
 from .. import control
 from ..classify import AppearanceClassifier
 from ..failures import SkillFailure
-from ..perception import ROBOT_CLEARANCE_M, Detection, missing_fraction, segment
+from ..perception import ROBOT_CLEARANCE_M, Detection, KeepOut, missing_fraction, segment
 from ..signals import DISCARD, Signals
 
 SURVEY_TILT_DEG = 34.0
@@ -32,6 +32,18 @@ SWEEP_POSES = ((0.0, -0.95, 1.0, -0.95, np.pi / 2), (0.0, 0.95, 1.0, 0.95, -np.p
 over no part of it."""
 IN_VIEW_MARGIN_PX = 12
 """A point this near the image's edge may show only part of an object: not counted as seen."""
+LOOK_AROUND_M = 0.4
+"""A view of a place off the workspace (where a part fell on the way to a bin) looks for
+objects this far around it."""
+BIN_WALL_PIXELS_M = 0.015
+"""... less the bins and this much around their outer walls, where the walls' flying pixels
+stand ..."""
+OUT_OF_REACH_M = 0.05
+"""... and leaves out an object with any point this near a bin's outer walls: the hand cannot
+come down nearer a wall than its palm's half width and a finger's thickness ..."""
+OFF_WORKSPACE_MIN_PIXELS = 80
+"""... and any smaller than this: a close view shows specks of some 50 pixels along its bottom
+edge, where the floor meets the base's shadow; a 3 cm clump of chips covers 200 or more."""
 
 
 @dataclass(frozen=True)
@@ -47,10 +59,39 @@ def survey_posture(tilt_deg: float = SURVEY_TILT_DEG) -> dict[str, float]:
     return {**control.LOOK, "head_tilt": -np.deg2rad(90.0 - tilt_deg)}
 
 
+def search_area(xy: np.ndarray | None = None
+                ) -> tuple[tuple[tuple[float, float], tuple[float, float]], KeepOut | None]:
+    """Return where a view looks for objects, as a floor box and the points kept out of it:
+    the workspace, or, for a point ``xy`` off it, the floor within LOOK_AROUND_M of it less
+    the workspace (the survey's) and the bins with BIN_WALL_PIXELS_M about their walls."""
+    if xy is None or on_workspace(xy):
+        return workspace_bounds(), None
+    x, y = float(xy[0]), float(xy[1])
+    (x0, x1), (y0, y1) = workspace_bounds()
+
+    def keep_out(points: np.ndarray) -> np.ndarray:
+        on = (points[:, 0] > x0) & (points[:, 0] < x1) & (points[:, 1] > y0) \
+            & (points[:, 1] < y1)
+        return on | in_a_bin_footprint(points, BIN_WALL_PIXELS_M)
+
+    return ((x - LOOK_AROUND_M, x + LOOK_AROUND_M), (y - LOOK_AROUND_M, y + LOOK_AROUND_M)), \
+        keep_out
+
+
+def pickable_off_workspace(found: Sequence[Detection]) -> list[Detection]:
+    """Return the detections of ``found`` (a view off the workspace) that may be parts to pick
+    up: OFF_WORKSPACE_MIN_PIXELS large at least, and no point within OUT_OF_REACH_M of a bin's
+    outer walls."""
+    return [d for d in found if int(d.mask.sum()) >= OFF_WORKSPACE_MIN_PIXELS
+            and not in_a_bin_footprint(d.footprint, OUT_OF_REACH_M).any()]
+
+
 def survey(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random.Generator,
-           tilt_deg: float = SURVEY_TILT_DEG, signals: Signals = DISCARD) -> Scene:
+           tilt_deg: float = SURVEY_TILT_DEG, signals: Signals = DISCARD,
+           around: np.ndarray | None = None) -> Scene:
     """Capture a frame from the posture ``tilt_deg`` from vertical and return every labelled
-    object in it (perhaps none). Notes the frame's missing depth (``central_hole_fraction``,
+    object in it (perhaps none) inside ``search_area(around)`` (off the workspace, those
+    ``pickable_off_workspace``). Notes the frame's missing depth (``central_hole_fraction``,
     ``invalid_depth_fraction``) and the floor (``perception.note_floor``) in ``signals``.
 
     Raises SkillFailure camera.depth_hole when the frame is missing depth in its centre.
@@ -63,19 +104,23 @@ def survey(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.rand
     if hole > DEPTH_HOLE_FRACTION:
         raise SkillFailure("camera.depth_hole",
                            f"{hole:.0%} of the central image has no depth")
-    found = segment(obs, workspace_bounds(), robot.base_pose()[:2], rng, signals)
+    region, keep_out = search_area(around)
+    found = segment(obs, region, robot.base_pose()[:2], rng, signals, keep_out=keep_out)
+    if keep_out is not None:
+        found = pickable_off_workspace(found)
     return Scene(tuple(classifier.label(d, obs.rgb) for d in found), obs)
 
 
 def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random.Generator,
          ignore: Sequence[np.ndarray] = (), tilt_deg: float = SURVEY_TILT_DEG,
-         signals: Signals = DISCARD) -> Scene:
-    """Return the labelled objects of a ``survey``, less those near ``ignore``.
+         signals: Signals = DISCARD, around: np.ndarray | None = None) -> Scene:
+    """Return the labelled objects of a ``survey`` (of the area ``around`` names), less those
+    near ``ignore``.
 
     Raises SkillFailure camera.depth_hole when the frame is missing depth in its centre, and
     perceive.empty when no object is seen.
     """
-    scene = survey(robot, classifier, rng, tilt_deg, signals)
+    scene = survey(robot, classifier, rng, tilt_deg, signals, around)
     found = [d for d in scene.detections
              if all(np.hypot(*(d.centroid[:2] - p[:2])) > SKIPPED_RADIUS_M for p in ignore)]
     if not found:
@@ -86,11 +131,16 @@ def look(robot: RobotInterface, classifier: AppearanceClassifier, rng: np.random
 def look_closer(robot: RobotInterface, classifier: AppearanceClassifier,
                 rng: np.random.Generator, xy: np.ndarray, signals: Signals = DISCARD) -> Scene:
     """Stand the graspable cylinder over ``xy`` and look down at it from close: a second
-    viewpoint on a place the survey should have seen something at. Returns the labelled
-    objects in view (perhaps none); raises SkillFailure camera.depth_hole as ``survey``."""
+    viewpoint on a place the survey should have seen something at, or could not see (off
+    the workspace, where a part fell on the way to a bin: the base turns to face it first,
+    since the way there may pass the bins). Returns the labelled objects in view inside
+    ``search_area(xy)`` (perhaps none); raises SkillFailure camera.depth_hole as ``survey``."""
+    xy = np.asarray(xy, dtype=float)[:2]
     robot.move_joints(control.LOOK)
-    control.align_cylinder(robot, np.asarray(xy, dtype=float)[:2])
-    return survey(robot, classifier, rng, CLOSE_TILT_DEG, signals)
+    if not on_workspace(xy):
+        control.face(robot, xy)
+    control.align_cylinder(robot, xy)
+    return survey(robot, classifier, rng, CLOSE_TILT_DEG, signals, xy)
 
 
 def sweep_views(robot: RobotInterface) -> Iterator[None]:

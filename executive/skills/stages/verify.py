@@ -16,10 +16,16 @@ HOLD_CHECK_S = 5.0
 """... and holds it this long."""
 
 
+def holding_width(held_width_m: float) -> float:
+    """Return the jaw width under which jaws that gripped at ``held_width_m`` hold nothing:
+    LOST_GRIP_M past their grip (the jaws hold a target just inside the contact width), or
+    EMPTY_JAWS_M, whichever is wider."""
+    return max(held_width_m - LOST_GRIP_M, EMPTY_JAWS_M)
+
+
 def lost_hold(width_m: float, held_width_m: float) -> bool:
-    """Return True when the jaws have closed past the width they gripped at: the object is
-    gone (the jaws hold a target just inside the contact width)."""
-    return width_m < held_width_m - LOST_GRIP_M or width_m < EMPTY_JAWS_M
+    """Return True when the jaws have closed under ``holding_width``: the object is gone."""
+    return width_m < holding_width(held_width_m)
 
 
 def verify_lift(robot: RobotInterface, held_width_m: float,
