@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from executive.robot.hsr import TCP_FROM_PALM_M
 from executive.robot.observation import Observation
 from executive.robot.site import bin_centres, workspace_bounds
 from executive.skills import control
@@ -187,3 +188,15 @@ def test_a_tall_objects_top_is_where_it_stands_however_its_depth_edge_trails():
     flat = _points_detection(np.stack([rng.uniform(0.9, 1.1, 300), rng.uniform(-0.02, 0.02, 300),
                                    rng.uniform(0.004, 0.009, 300)], 1))
     assert np.allclose(top_centre(flat), flat.centroid[:2])
+
+
+def test_pca_grasps_a_tall_object_high_enough_for_the_palm_to_clear_its_top():
+    rng = np.random.default_rng(1)
+    points = np.stack([1.0 + rng.uniform(-0.03, 0.03, 500), rng.uniform(-0.03, 0.03, 500),
+                       rng.uniform(0.0, 0.177, 500)], 1)
+    can = _points_detection(points)
+    best = PcaPlanner().plan(can, None)[0]
+    palm_z = best.pose.z + TCP_FROM_PALM_M
+    assert palm_z > can.height_m + 0.01
+    low = _points_detection(points * [1.0, 1.0, 0.3])  # 53 mm tall: half height, as before
+    assert PcaPlanner().plan(low, None)[0].pose.z == pytest.approx(0.5 * low.height_m)

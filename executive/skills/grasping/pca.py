@@ -1,5 +1,6 @@
 """The PCA grasp planner of Dex-Net MM's baseline: grasp at the centroid, jaws closing across
-the footprint's principal axis.
+the footprint's principal axis, at half the object's height (higher on a tall object, so the
+palm clears its top).
 
 Alternatives, for re-planning after a failure, slide the grasp along the principal axis and,
 where the object is narrow enough, turn the jaws to close along it instead.
@@ -11,11 +12,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ...robot.hsr import MAX_THROW_M
+from ...robot.hsr import MAX_THROW_M, TCP_FROM_PALM_M
 from ...robot.observation import Observation
 from ..control import GraspPose
 from ..perception import Detection
 from .planner import MIN_TCP_HEIGHT_M, GraspCandidate, NoGrasp, filter_excluded, opening_for
+
+PALM_CLEARANCE_M = 0.015
+"""The grasp point goes down to half the object's height, but no lower than keeps the palm (85 mm
+above it) this far above the object's top: on a 177 mm can half height put the palm on it."""
 
 
 def _span(centred: np.ndarray, axis: np.ndarray) -> float:
@@ -42,7 +47,8 @@ class PcaPlanner:
         axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
         along, across = axes[0], axes[1]
         length, width = _span(xy - centre, along), _span(xy - centre, across)
-        z = max(0.5 * detection.height_m, MIN_TCP_HEIGHT_M)
+        z = max(0.5 * detection.height_m,
+                detection.height_m - TCP_FROM_PALM_M + PALM_CLEARANCE_M, MIN_TCP_HEIGHT_M)
         theta_across = float(np.arctan2(across[1], across[0]))
         candidates = []
         for shift, quality in ((0.0, 1.0), (0.2, 0.8), (-0.2, 0.8), (0.35, 0.6), (-0.35, 0.6)):
