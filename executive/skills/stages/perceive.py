@@ -36,14 +36,15 @@ LOOK_AROUND_M = 0.4
 """A view of a place off the workspace (where a part fell on the way to a bin) looks for
 objects this far around it."""
 BIN_WALL_PIXELS_M = 0.015
-"""... less the bins and this much around their outer walls, where the walls' flying pixels
-stand ..."""
+"""Such a view keeps out the bins and this much around their outer walls, where the walls'
+flying pixels stand."""
 OUT_OF_REACH_M = 0.05
-"""... and leaves out an object with any point this near a bin's outer walls: the hand cannot
-come down nearer a wall than its palm's half width and a finger's thickness ..."""
+"""Such a view leaves out an object with any point this near a bin's outer walls: the hand
+cannot come down nearer a wall than its palm's half width and a finger's thickness."""
 OFF_WORKSPACE_MIN_PIXELS = 80
-"""... and any smaller than this: a close view shows specks of some 50 pixels along its bottom
-edge, where the floor meets the base's shadow; a 3 cm clump of chips covers 200 or more."""
+"""Such a view leaves out objects smaller than this: a close view shows specks of some 50
+pixels along its bottom edge, where the floor meets the base's shadow; a 3 cm clump of chips
+covers 200 or more."""
 
 
 @dataclass(frozen=True)
