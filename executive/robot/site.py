@@ -24,10 +24,16 @@ def workspace_bounds() -> tuple[tuple[float, float], tuple[float, float]]:
     return (cx - h, cx + h), (cy - h, cy + h)
 
 
+def in_workspace(xy: np.ndarray) -> np.ndarray:
+    """Return, for each floor point of ``xy`` (N, 2), whether it lies inside the workspace."""
+    xy = np.atleast_2d(xy)
+    (x0, x1), (y0, y1) = workspace_bounds()
+    return (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)
+
+
 def on_workspace(xy: np.ndarray) -> bool:
     """Return True when the floor point ``xy`` lies inside the workspace."""
-    (x0, x1), (y0, y1) = workspace_bounds()
-    return bool(x0 <= xy[0] <= x1 and y0 <= xy[1] <= y1)
+    return bool(in_workspace(np.asarray(xy, dtype=float)[:2])[0])
 
 
 def bin_centres() -> dict[str, tuple[float, float]]:

@@ -11,7 +11,7 @@ from ...geometry import apply
 from ...robot.camera import project
 from ...robot.contract import RobotInterface
 from ...robot.observation import Observation
-from ...robot.site import in_a_bin_footprint, on_workspace, workspace_bounds
+from ...robot.site import in_a_bin_footprint, in_workspace, on_workspace, workspace_bounds
 from .. import control
 from ..classify import AppearanceClassifier
 from ..failures import SkillFailure
@@ -68,12 +68,9 @@ def search_area(xy: np.ndarray | None = None
     if xy is None or on_workspace(xy):
         return workspace_bounds(), None
     x, y = float(xy[0]), float(xy[1])
-    (x0, x1), (y0, y1) = workspace_bounds()
 
     def keep_out(points: np.ndarray) -> np.ndarray:
-        on = (points[:, 0] > x0) & (points[:, 0] < x1) & (points[:, 1] > y0) \
-            & (points[:, 1] < y1)
-        return on | in_a_bin_footprint(points, BIN_WALL_PIXELS_M)
+        return in_workspace(points) | in_a_bin_footprint(points, BIN_WALL_PIXELS_M)
 
     return ((x - LOOK_AROUND_M, x + LOOK_AROUND_M), (y - LOOK_AROUND_M, y + LOOK_AROUND_M)), \
         keep_out
