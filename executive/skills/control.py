@@ -24,6 +24,7 @@ from scipy.spatial.transform import Rotation
 from ..geometry import apply, between_planar, planar, wrap_angle
 from ..robot.contract import RobotInterface
 from ..robot.hsr import ARM_JOINTS, BASE_JOINTS
+from .failures import SkillFailure
 
 # The calibrated grasp posture: upper arm pitched forward, wrist keeping the hand vertical.
 CYLINDER_ARM_FLEX = -2.0
@@ -36,6 +37,11 @@ _ARM_WEIGHTS = {"arm_lift": 1.0, "arm_flex": 1.0, "arm_roll": 1.0, "wrist_flex":
                 "wrist_roll": 1.0}
 IK_WEIGHTS = {**_ARM_WEIGHTS, "base_x": 1.0, "base_y": 1.0, "base_yaw": 1.0}
 IK_TUNED_WEIGHTS = {**_ARM_WEIGHTS, "base_x": 4.0, "base_y": 4.0, "base_yaw": 40.0}
+IK_SEED = dict(CYLINDER_POSTURE)
+"""Where a whole-body solve starts the arm: the calibrated grasp posture, away from the look
+posture's singularity."""
+IK_TOLERANCE_M = 0.005
+"""A whole-body solution whose grasp point misses the target by more than this is no solution."""
 """Base motion penalised, base rotation more than translation (Dex-Net MM Sect. IV-B)."""
 READY = {**CYLINDER_POSTURE, "arm_lift": 0.2, "wrist_roll": 0.0}
 LOOK = {"arm_lift": 0.0, "arm_flex": 0.0, "arm_roll": 0.0, "wrist_flex": 0.0, "wrist_roll": 0.0,
@@ -88,9 +94,19 @@ def reach_ik(robot: RobotInterface, target: GraspPose, weights: dict[str, float]
              name: str = "ik") -> ReachReport:
     """Reach ``target`` with one whole-body IK solve; return what was commanded.
 
-    Raises MotionTimeout when a motion cannot complete.
+    The solve starts from the calibrated grasp posture's arm (IK_SEED), not from whatever
+    posture the last stage left: from the look posture's arm, straight up, the damped solve
+    stalls at that singularity with the grasp point 0.8-0.9 m off the target, and the base
+    drove there (seed 601). Raises SkillFailure control.ik_fail when the solution's grasp
+    point, on the robot's model, lies more than IK_TOLERANCE_M from the target, and
+    MotionTimeout when a motion cannot complete.
     """
-    solution = robot.solve_ik(target.position, target.quaternion(), weights)
+    solution = robot.solve_ik(target.position, target.quaternion(), weights, rest=IK_SEED)
+    reached = robot.model_transform("hand_tcp_link", solution)[:3, 3]
+    miss = float(np.linalg.norm(reached - np.asarray(target.position, dtype=float)))
+    if miss > IK_TOLERANCE_M:
+        raise SkillFailure("control.ik_fail", f"the whole-body solve ends {miss * 1e3:.0f} mm "
+                                              "from the grasp pose")
     start = robot.base_pose()
     goal = np.array([solution[j] for j in BASE_JOINTS])
     delta = between_planar(start, goal)
