@@ -7,6 +7,7 @@ from finger_spy import finger_force_scales
 from executive.robot.errors import MotionTimeout
 from executive.robot.hsr import ARM_JOINTS, GRIP_FORCE_N, JOINT_LIMITS, MAX_THROW_M
 from executive.skills.control import CONTROLLERS, CYLINDER_POSTURE, LOOK, GraspPose
+from executive.skills.failures import SkillFailure
 from executive.skills.stages.grasp import LIGHT_GRIP_FORCE_N, SMALL_PART_M, grip_force_for
 from executive.world.gripper import FINGER_RATED_N
 from executive.world.hsr_model import hard_limits
@@ -89,3 +90,9 @@ def test_small_parts_get_the_light_grip_and_the_rest_the_full_one():
     assert grip_force_for(0.0) == grip_force_for(SMALL_PART_M) == LIGHT_GRIP_FORCE_N
     assert grip_force_for(SMALL_PART_M + 0.001) == grip_force_for(0.3) == GRIP_FORCE_N
     assert LIGHT_GRIP_FORCE_N < GRIP_FORCE_N <= FINGER_RATED_N
+
+
+def test_a_whole_body_solution_that_misses_the_pose_is_an_ik_failure(world):
+    with pytest.raises(SkillFailure) as failure:
+        CONTROLLERS["ik_tuned"].reach(SimulatedRobot(world), GraspPose(0.8, 0.0, 2.5, 0.0))
+    assert failure.value.kind == "control.ik_fail"
