@@ -37,12 +37,12 @@ _ARM_WEIGHTS = {"arm_lift": 1.0, "arm_flex": 1.0, "arm_roll": 1.0, "wrist_flex":
                 "wrist_roll": 1.0}
 IK_WEIGHTS = {**_ARM_WEIGHTS, "base_x": 1.0, "base_y": 1.0, "base_yaw": 1.0}
 IK_TUNED_WEIGHTS = {**_ARM_WEIGHTS, "base_x": 4.0, "base_y": 4.0, "base_yaw": 40.0}
+"""Base motion penalised, base rotation more than translation (Dex-Net MM Sect. IV-B)."""
 IK_SEED = dict(CYLINDER_POSTURE)
 """Where a whole-body solve starts the arm: the calibrated grasp posture, away from the look
 posture's singularity."""
 IK_TOLERANCE_M = 0.005
 """A whole-body solution whose grasp point misses the target by more than this is no solution."""
-"""Base motion penalised, base rotation more than translation (Dex-Net MM Sect. IV-B)."""
 READY = {**CYLINDER_POSTURE, "arm_lift": 0.2, "wrist_roll": 0.0}
 LOOK = {"arm_lift": 0.0, "arm_flex": 0.0, "arm_roll": 0.0, "wrist_flex": 0.0, "wrist_roll": 0.0,
         **LOOK_DOWN}
