@@ -53,9 +53,15 @@ def _no_ik_solution(_: object) -> NoReturn:
     raise SkillFailure("control.ik_fail", "no joint solution reaches the grasp (injected fault)")
 
 
+def _no_grasp(_: object) -> NoReturn:
+    raise SkillFailure("plan.no_grasp", "the planner found no grasp on the object "
+                                        "(injected fault)")
+
+
 SKILL_FAULTS: dict[str, tuple[str, Callable[[Any], Any]]] = {
     "perceive.misclassify": ("result", _misclassify),
     "control.ik_fail": ("start", _no_ik_solution),
+    "plan.no_grasp": ("start", _no_grasp),
 }
 """Skill fault -> the point of its stage where it acts, and what it does there."""
 

@@ -3,8 +3,8 @@
 A fault is named ``stage.kind`` and fires either on a given attempt at every object
 (``grasp.miss@1``: the first grasp of every object misses) or with a probability at every
 attempt (``transport.drop:0.3``). Most act in the world (``world/faults.py``), so detection is
-tested too; ``perceive.misclassify`` and ``control.ik_fail`` act on the skill's result, since
-the world holds no classifier or solver to spoil.
+tested too; ``perceive.misclassify``, ``control.ik_fail`` and ``plan.no_grasp`` act on the
+skill, since the world holds no classifier, solver or planner to spoil.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ WORLD_FAULT_OF = {
 SKILL_FAULT_OF = {
     "perceive.misclassify": "perceive",
     "control.ik_fail": "align",
+    "plan.no_grasp": "plan",
 }
 FAULTS = tuple(WORLD_FAULT_OF) + tuple(SKILL_FAULT_OF) + tuple(f"{s}.timeout" for s in STAGES)
 

@@ -56,7 +56,8 @@ DEFAULT_TABLE: dict[str, tuple[Rung, ...]] = {
     "perceive.empty": (Rung("re_perceive", 1), Rung("finish", 0)),
     "camera.depth_hole": (Rung("re_perceive", 2), Rung("abort", 0)),
     "perceive.misclassify": (Rung("re_perceive", 2), Rung("skip_object", 0)),
-    "plan.no_grasp": (Rung("skip_object", 0),),
+    # One view can hide every grasp (a box edge-on, its rim lost in the depth): look again.
+    "plan.no_grasp": (Rung("re_perceive", 1), Rung("skip_object", 0)),
     "control.ik_fail": (Rung("realign_base", 2), Rung("skip_object", 0)),
     "control.base_error": (Rung("realign_base", 2), Rung("skip_object", 0)),
     "grasp.miss": (Rung("replan_excluding", 2), Rung("back_off_retry", 1), Rung("skip_object", 0)),

@@ -44,9 +44,9 @@ WALL_CLOCK_FIELDS = frozenset({
 """Fields that hold wall-clock time: they differ from run to run and are not compared."""
 FAULT_KINDS = (
     "perceive.empty", "camera.depth_hole", "grasp.miss", "grasp.slip", "transport.drop",
-    "control.base_error", "perceive.misclassify", "control.ik_fail", "perceive.timeout",
-    "choose.timeout", "plan.timeout", "align.timeout", "grasp.timeout", "verify.timeout",
-    "transport.timeout", "drop.timeout", "return.timeout",
+    "control.base_error", "perceive.misclassify", "control.ik_fail", "plan.no_grasp",
+    "perceive.timeout", "choose.timeout", "plan.timeout", "align.timeout", "grasp.timeout",
+    "verify.timeout", "transport.timeout", "drop.timeout", "return.timeout",
 )
 
 

@@ -50,6 +50,8 @@ CASES = [
     ("control.base_error@1", {"control.base_error": 1},
      {"control.base_error -> realign_base": 1}, 1),
     ("grasp.timeout@1", {"grasp.timeout": 1}, {"grasp.timeout -> back_off_retry": 1}, 2),
+    # A view with no grasp on the box is not the box's last: the robot looks again.
+    ("plan.no_grasp@1", {"plan.no_grasp": 1}, {"plan.no_grasp -> re_perceive": 1}, 1),
 ]
 """Fault, the failures and recoveries it adds to the ending, the grasps the box takes."""
 

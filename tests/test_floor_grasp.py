@@ -9,7 +9,7 @@ from executive.skills import control
 from executive.skills.control import GraspPose
 from executive.skills.failures import SkillFailure
 from executive.skills.grasping import GraspCandidate
-from executive.skills.stages.grasp import TIPS_BELOW_TCP_M, TOUCH_FORCE_N, grasp
+from executive.skills.stages.grasp import TIPS_BELOW_TCP_M, TOUCH_FORCE_N, grasp, grasp_whole_body
 from executive.skills.stages.verify import verify_lift
 from executive.world.catalogue.objects import by_id
 from executive.world.reality import load_reality, reality_path
@@ -107,3 +107,18 @@ def test_a_low_grasp_goes_to_the_floor_only_on_an_object_seen_low(seen_height, f
     with world:
         grasp(robot, candidate, object_height_m=seen_height)
         assert (tip_height(world) < 0.0015) == from_floor
+
+
+@pytest.mark.parametrize("controller", ["ik", "ik_tuned"])
+def test_a_whole_body_controller_takes_a_low_grasp_from_the_floor_too(controller):
+    world = World(seed=0, reality=load_reality(reality_path("hsr")))
+    body = world.add_object(by_id("l3_thin_rod"), 0.7, 0.0, 0.0)
+    world.settle(0.5)
+    robot = SimulatedRobot(world)
+    robot.move_joints(control.LOOK)
+    candidate = GraspCandidate(GraspPose(0.7, 0.0, 0.011, np.pi / 2), 0.06, 1.0, "test")
+    with world:
+        width = grasp_whole_body(robot, candidate, control.controller_named(controller), 0.008)
+        assert tip_height(world) < 0.0015
+        verify_lift(robot, width)
+        assert body in world.truth.held_objects()

@@ -43,6 +43,12 @@ def test_an_empty_workspace_finishes_after_one_more_look():
     assert machine.state == "finished"
 
 
+def test_a_planning_failure_looks_again_once_before_the_object_is_given_up():
+    machine = RecoveryMachine()
+    assert machine.decide("plan.no_grasp", 1).action == "re_perceive"
+    assert machine.decide("plan.no_grasp", 2).action == "skip_object"
+
+
 def test_transitions_are_counted_by_kind_and_action():
     machine = RecoveryMachine()
     machine.decide("grasp.miss", 1)

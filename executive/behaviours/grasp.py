@@ -27,7 +27,8 @@ class Grasp(Stage):
         self.signals.note("seen_size_mm", 1e3 * span, 2)
         self.signals.note("grip_force_n", force, 1)
         if ctx.controller.whole_body:
-            width = grasp_whole_body(ctx.robot, candidate, ctx.controller, self.signals, force)
+            width = grasp_whole_body(ctx.robot, candidate, ctx.controller, target.height_m,
+                                     self.signals, force)
         else:
             width = grasp(ctx.robot, candidate, target.height_m, self.signals, force)
         self.bb.set(keys.HELD_WIDTH, width)

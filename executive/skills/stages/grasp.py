@@ -69,13 +69,21 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate,
     above = {**control.CYLINDER_POSTURE, "wrist_roll": roll,
              "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
     robot.move_joints(above)
-    low_object = object_height_m is None or object_height_m < FLOOR_GRASP_MAX_HEIGHT_M
-    from_floor = pose.z < FLOOR_GRASP_TCP_M and low_object
+    from_floor = takes_from_floor(pose, object_height_m)
     signals.note("floor_grasp", from_floor)
     if from_floor:
-        return _grasp_from_floor(robot, candidate, above, signals, grip_force_n)
+        floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
+        return _grasp_from_floor(robot, candidate, above, floor_lift, signals, grip_force_n)
     _descend(robot, above, control.cylinder_lift(robot, pose.z))
     return _close_on_object(robot, candidate, grip_force_n, signals=signals)
+
+
+def takes_from_floor(pose: GraspPose, object_height_m: float | None) -> bool:
+    """Return True when a grasp at ``pose`` is taken from the floor: planned below
+    FLOOR_GRASP_TCP_M on an object seen lower than FLOOR_GRASP_MAX_HEIGHT_M (or of unknown
+    height)."""
+    low_object = object_height_m is None or object_height_m < FLOOR_GRASP_MAX_HEIGHT_M
+    return pose.z < FLOOR_GRASP_TCP_M and low_object
 
 
 def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
@@ -91,11 +99,12 @@ def _descend(robot: RobotInterface, above: dict[str, float], arm_lift: float,
 
 
 def _grasp_from_floor(robot: RobotInterface, candidate: GraspCandidate,
-                      above: dict[str, float], signals: Signals, grip_force_n: float) -> float:
-    """Descend until the tips touch the floor, then close keeping them on it; return the
-    jaw width. Raises SkillFailure grasp.collision when the tips touch down on the object,
-    grasp.miss when the jaws close on nothing."""
-    floor_lift = control.cylinder_lift(robot, TIPS_BELOW_TCP_M)
+                      above: dict[str, float], floor_lift: float, signals: Signals,
+                      grip_force_n: float) -> float:
+    """From the arm posture ``above``, lower the arm lift until the tips touch the floor
+    (``floor_lift`` puts them on it), then close keeping them on it; return the jaw width.
+    Raises SkillFailure grasp.collision when the tips touch down on the object, grasp.miss
+    when the jaws close on nothing."""
     _descend(robot, above, floor_lift - FLOOR_PROBE_M, TOUCH_FORCE_N)
     touched_at = robot.joints()["arm_lift"] - floor_lift
     signals.note("touch_height_mm", 1e3 * touched_at, 2)
@@ -127,18 +136,28 @@ def _close_on_object(robot: RobotInterface, candidate: GraspCandidate, grip_forc
 
 
 def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
-                     controller: control.Controller, signals: Signals = DISCARD,
-                     grip_force_n: float = GRIP_FORCE_N) -> float:
+                     controller: control.Controller, object_height_m: float | None = None,
+                     signals: Signals = DISCARD, grip_force_n: float = GRIP_FORCE_N) -> float:
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
-    descend, close with ``grip_force_n``; return the measured jaw width.
+    descend, close with ``grip_force_n``; return the measured jaw width. A grasp the cylinder
+    controller would take from the floor (``takes_from_floor``) is taken so here too: from the
+    solve's posture above it, the arm lift goes down until the tips touch the floor.
 
-    Raises SkillFailure grasp.collision when the hand is blocked, grasp.miss when the jaws
-    close on nothing.
+    Raises SkillFailure grasp.collision when the hand is blocked or the tips touch down on the
+    object, grasp.miss when the jaws close on nothing, control.ik_fail when the solve misses.
     """
     pose = candidate.pose
     robot.command_gripper(candidate.width_m)
     above = GraspPose(pose.x, pose.y, pose.z + 0.1, pose.theta)
-    controller.reach(robot, above)
+    reached = controller.reach(robot, above)
+    from_floor = takes_from_floor(pose, object_height_m)
+    signals.note("floor_grasp", from_floor)
+    if from_floor:
+        # The arm lift moves the hand straight up and down whatever the other joints are.
+        above_z = robot.model_transform("hand_tcp_link", reached.joints)[2, 3]
+        floor_lift = reached.joints["arm_lift"] - (above_z - TIPS_BELOW_TCP_M)
+        return _grasp_from_floor(robot, candidate, dict(reached.joints), floor_lift, signals,
+                                 grip_force_n)
     try:
         controller.reach(robot, pose)
     except MotionTimeout:
