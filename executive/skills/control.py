@@ -91,8 +91,10 @@ def jaw_roll(theta: float, base_yaw: float) -> float:
 
 
 def reach_ik(robot: RobotInterface, target: GraspPose, weights: dict[str, float],
-             name: str = "ik") -> ReachReport:
-    """Reach ``target`` with one whole-body IK solve; return what was commanded.
+             name: str = "ik", raised_m: float = 0.0) -> ReachReport:
+    """Reach ``target`` with one whole-body IK solve, the arm lift ``raised_m`` higher than
+    the solution (the hand that far straight above the target, for a guarded descent that
+    lowers the lift alone); return what was commanded.
 
     The solve starts from the calibrated grasp posture's arm (IK_SEED), not from whatever
     posture the last stage left: from the look posture's arm, straight up, the damped solve
@@ -112,6 +114,7 @@ def reach_ik(robot: RobotInterface, target: GraspPose, weights: dict[str, float]
     delta = between_planar(start, goal)
     robot.move_base(delta)
     arm = {j: solution[j] for j in ARM_JOINTS}
+    arm["arm_lift"] += raised_m
     robot.move_joints(arm)
     return ReachReport(name, float(np.hypot(delta[0], delta[1])), abs(float(delta[2])), arm)
 
@@ -184,11 +187,17 @@ class Controller:
         return self.ik_weights is not None
 
     def reach(self, robot: RobotInterface, target: GraspPose,
-              relocate: Callable[[], np.ndarray | None] | None = None) -> ReachReport:
+              relocate: Callable[[], np.ndarray | None] | None = None,
+              raised_m: float = 0.0) -> ReachReport:
         """Reach ``target``; ``relocate`` is the cylinder controller's second look (see
-        ``reach_cylinder``). Raises MotionTimeout when a motion cannot complete."""
+        ``reach_cylinder``), ``raised_m`` a whole-body controller's lift above the solution
+        (see ``reach_ik``). Raises MotionTimeout when a motion cannot complete, ValueError
+        for ``raised_m`` on the cylinder controller."""
         if self.ik_weights is not None:
-            return reach_ik(robot, target, dict(self.ik_weights), self.name)
+            return reach_ik(robot, target, dict(self.ik_weights), self.name, raised_m)
+        if raised_m:
+            raise ValueError("the cylinder controller lowers its own lift: raised_m is for "
+                             "whole-body controllers")
         return reach_cylinder(robot, target, relocate)
 
 

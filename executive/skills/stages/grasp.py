@@ -34,6 +34,8 @@ floor weighs 25 g or less, which 10 N holds many times over; the full grip spins
 between the rigid pads until it falls (on 7 of 8 single-part runs at 20 N, 2 of 18 at 10 N:
 docs/world.md)."""
 TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
+WHOLE_BODY_ABOVE_M = 0.1
+"""A whole-body grasp reaches this far above the grasp before it descends."""
 FLOOR_PROBE_M = 0.015
 """A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
 TOUCH_FORCE_N = 8.0
@@ -140,24 +142,25 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
                      signals: Signals = DISCARD, grip_force_n: float = GRIP_FORCE_N) -> float:
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
     descend, close with ``grip_force_n``; return the measured jaw width. A grasp the cylinder
-    controller would take from the floor (``takes_from_floor``) is taken so here too: from the
-    solve's posture above it, the arm lift goes down until the tips touch the floor.
+    controller would take from the floor (``takes_from_floor``) is taken so here too: the solve
+    puts the tips on the floor, the hand goes there 0.1 m higher on the arm lift, and the lift
+    alone goes down until the tips touch the floor (solved 0.1 m above the grasp instead, a
+    far reach can leave the lift too near its lower limit to come down).
 
     Raises SkillFailure grasp.collision when the hand is blocked or the tips touch down on the
     object, grasp.miss when the jaws close on nothing, control.ik_fail when the solve misses.
     """
     pose = candidate.pose
     robot.command_gripper(candidate.width_m)
-    above = GraspPose(pose.x, pose.y, pose.z + 0.1, pose.theta)
-    reached = controller.reach(robot, above)
     from_floor = takes_from_floor(pose, object_height_m)
     signals.note("floor_grasp", from_floor)
     if from_floor:
-        # The arm lift moves the hand straight up and down whatever the other joints are.
-        above_z = robot.model_transform("hand_tcp_link", reached.joints)[2, 3]
-        floor_lift = reached.joints["arm_lift"] - (above_z - TIPS_BELOW_TCP_M)
+        on_floor = GraspPose(pose.x, pose.y, TIPS_BELOW_TCP_M, pose.theta)
+        reached = controller.reach(robot, on_floor, raised_m=WHOLE_BODY_ABOVE_M)
+        floor_lift = reached.joints["arm_lift"] - WHOLE_BODY_ABOVE_M
         return _grasp_from_floor(robot, candidate, dict(reached.joints), floor_lift, signals,
                                  grip_force_n)
+    controller.reach(robot, GraspPose(pose.x, pose.y, pose.z + WHOLE_BODY_ABOVE_M, pose.theta))
     try:
         controller.reach(robot, pose)
     except MotionTimeout:
