@@ -109,14 +109,17 @@ def test_a_low_grasp_goes_to_the_floor_only_on_an_object_seen_low(seen_height, f
         assert (tip_height(world) < 0.0015) == from_floor
 
 
-@pytest.mark.parametrize("controller", ["ik", "ik_tuned"])
-def test_a_whole_body_controller_takes_a_low_grasp_from_the_floor_too(controller):
+# 1.1 m out, ik_tuned's solve keeps the base still and lowers the hand with the arm: solved
+# 0.1 m above the rod, the lift would sit at its lower limit with no room to come down.
+@pytest.mark.parametrize("controller, x, y", [("ik", 0.7, 0.0), ("ik_tuned", 0.7, 0.0),
+                                              ("ik_tuned", 1.1, -0.3)])
+def test_a_whole_body_controller_takes_a_low_grasp_from_the_floor_too(controller, x, y):
     world = World(seed=0, reality=load_reality(reality_path("hsr")))
-    body = world.add_object(by_id("l3_thin_rod"), 0.7, 0.0, 0.0)
+    body = world.add_object(by_id("l3_thin_rod"), x, y, 0.0)
     world.settle(0.5)
     robot = SimulatedRobot(world)
     robot.move_joints(control.LOOK)
-    candidate = GraspCandidate(GraspPose(0.7, 0.0, 0.011, np.pi / 2), 0.06, 1.0, "test")
+    candidate = GraspCandidate(GraspPose(x, y, 0.011, np.pi / 2), 0.06, 1.0, "test")
     with world:
         width = grasp_whole_body(robot, candidate, control.controller_named(controller), 0.008)
         assert tip_height(world) < 0.0015
