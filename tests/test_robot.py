@@ -96,3 +96,9 @@ def test_a_whole_body_solution_that_misses_the_pose_is_an_ik_failure(world):
     with pytest.raises(SkillFailure) as failure:
         CONTROLLERS["ik_tuned"].reach(SimulatedRobot(world), GraspPose(0.8, 0.0, 2.5, 0.0))
     assert failure.value.kind == "control.ik_fail"
+
+
+def test_the_cylinder_controller_refuses_a_raised_reach(world):
+    with pytest.raises(ValueError, match="whole-body"):
+        CONTROLLERS["cylinder"].reach(SimulatedRobot(world), GraspPose(0.8, 0.0, 0.1, 0.0),
+                                      raised_m=0.1)
