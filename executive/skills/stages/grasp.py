@@ -34,8 +34,8 @@ floor weighs 25 g or less, which 10 N holds many times over; the full grip spins
 between the rigid pads until it falls (on 7 of 8 single-part runs at 20 N, 2 of 18 at 10 N:
 docs/world.md)."""
 TIPS_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
-WHOLE_BODY_ABOVE_M = 0.1
-"""A whole-body grasp reaches this far above the grasp before it descends."""
+APPROACH_ABOVE_M = 0.1
+"""Every grasp brings the hand this far above the grasp before it descends."""
 FLOOR_PROBE_M = 0.015
 """A floor grasp's guarded descent aims this far below the floor, so it surely meets it."""
 TOUCH_FORCE_N = 8.0
@@ -69,7 +69,7 @@ def grasp(robot: RobotInterface, candidate: GraspCandidate,
     robot.command_gripper(candidate.width_m)
     roll = control.jaw_roll(pose.theta, robot.base_pose()[2])
     above = {**control.CYLINDER_POSTURE, "wrist_roll": roll,
-             "arm_lift": control.cylinder_lift(robot, pose.z + 0.1)}
+             "arm_lift": control.cylinder_lift(robot, pose.z + APPROACH_ABOVE_M)}
     robot.move_joints(above)
     from_floor = takes_from_floor(pose, object_height_m)
     signals.note("floor_grasp", from_floor)
@@ -143,9 +143,9 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
     """Grasp with a whole-body IK controller (``ik`` or ``ik_tuned``): reach above the grasp,
     descend, close with ``grip_force_n``; return the measured jaw width. A grasp the cylinder
     controller would take from the floor (``takes_from_floor``) is taken so here too: the solve
-    puts the tips on the floor, the hand goes there 0.1 m higher on the arm lift, and the lift
-    alone goes down until the tips touch the floor (solved 0.1 m above the grasp instead, a
-    far reach can leave the lift too near its lower limit to come down).
+    puts the tips on the floor, the hand goes there APPROACH_ABOVE_M higher on the arm lift,
+    and the lift alone goes down until the tips touch the floor (solved above the grasp
+    instead, a far reach can leave the lift too near its lower limit to come down).
 
     Raises SkillFailure grasp.collision when the hand is blocked or the tips touch down on the
     object, grasp.miss when the jaws close on nothing, control.ik_fail when the solve misses.
@@ -156,11 +156,11 @@ def grasp_whole_body(robot: RobotInterface, candidate: GraspCandidate,
     signals.note("floor_grasp", from_floor)
     if from_floor:
         on_floor = GraspPose(pose.x, pose.y, TIPS_BELOW_TCP_M, pose.theta)
-        reached = controller.reach(robot, on_floor, raised_m=WHOLE_BODY_ABOVE_M)
-        floor_lift = reached.joints["arm_lift"] - WHOLE_BODY_ABOVE_M
+        reached = controller.reach(robot, on_floor, raised_m=APPROACH_ABOVE_M)
+        floor_lift = reached.joints["arm_lift"] - APPROACH_ABOVE_M
         return _grasp_from_floor(robot, candidate, dict(reached.joints), floor_lift, signals,
                                  grip_force_n)
-    controller.reach(robot, GraspPose(pose.x, pose.y, pose.z + WHOLE_BODY_ABOVE_M, pose.theta))
+    controller.reach(robot, GraspPose(pose.x, pose.y, pose.z + APPROACH_ABOVE_M, pose.theta))
     try:
         controller.reach(robot, pose)
     except MotionTimeout:
