@@ -197,3 +197,18 @@ def test_the_height_offset_keeps_a_refit_grasp_below_the_local_top():
     assert box_high.z == pytest.approx(0.06 - 0.015, abs=0.003)
     assert box_low.z == pytest.approx(0.02)
     assert DepthOffsetSampler().constrain(frame, drifted) == drifted
+
+
+def test_the_friction_cone_of_a_grasp_label_is_the_pads_times_the_objects_own():
+    # Jaws 35 degrees off the faces of a 40 mm box: inside the cone of a grippy part (pads
+    # 1.5 x 0.6 = 0.9, 42 degrees), outside that of a slippery one (1.5 x 0.4 = 0.6, 31 degrees).
+    grasp = np.array([[0.0, 0.0, 0.02, np.deg2rad(35.0)]])
+    verdicts = []
+    for friction in (0.6, 0.4):
+        spec = make_spec(f"test_box_mu_{friction}", "small box", (box(0.02, 0.02, 0.02),),
+                         0.05, friction, (0.2, 0.8, 0.2), cls="box")
+        with Heap([spec], np.random.default_rng(0), settle_s=0.2,
+                  placements=[(0.0, 0.0, 0.0)]) as heap:
+            com, mass = truth(heap)
+            verdicts.append(REASONS[judge(heap, grasp, com, mass).reason[0]])
+    assert verdicts == ["ok", "friction"]

@@ -11,7 +11,8 @@ reason it can fail:
 3. ``two_objects`` / ``off_pad`` / ``friction``: the jaws touch different bodies, or the object
    lies under a pad's edge only, not its centre line (a light object is turned out of the
    jaws), or a contact
-   normal lies outside the friction cone of the jaw axis (the object squeezes out);
+   normal lies outside the friction cone of the jaw axis (the object squeezes out; the cone of
+   the pads' friction times the object's own, as pybullet combines them);
 4. ``torque``: gravity's torque about the jaw axis exceeds what the pads resist (a long object
    gripped far from its centre of mass swings out).
 
@@ -27,14 +28,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
+from ..effects.base import FINGER_PAD_FRICTION
 from .heap import Heap
 
 FINGER_WIDTH_M = 0.025
 FINGER_THICKNESS_M = 0.012
 TIP_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 PALM_HALF_ACROSS_M = 0.03
-CONTACT_FRICTION = 0.9
-"""Object against pad: pybullet multiplies the pads' 1.5 by the objects' typical 0.6."""
 TORQUE_CAPACITY_NM = 0.15
 """Torque about the jaw axis the two pads resist before the object swings."""
 MIN_GRIP_M = 0.003
@@ -168,7 +168,9 @@ def judge(heap: Heap, grasps: np.ndarray, com_of: dict[int, np.ndarray],
     gap = opening - stop_p - stop_m
     miss = ~np.isfinite(stop_p) | ~np.isfinite(stop_m) | (gap < MIN_GRIP_M)
     two = mixed_p | mixed_m | (body_p != body_m)
-    cos_cone = 1.0 / np.sqrt(1.0 + CONTACT_FRICTION**2)
+    friction_of = {b: FINGER_PAD_FRICTION * heap.friction(b) for b in com_of}
+    mu = np.array([friction_of.get(int(b), 0.0) for b in body_p])
+    cos_cone = 1.0 / np.sqrt(1.0 + mu**2)
     # The pad moving along -axis meets a surface whose normal points back along +axis.
     friction = ((np.einsum("ij,ij->i", normal_p, axis) < cos_cone)
                 | (np.einsum("ij,ij->i", normal_m, -axis) < cos_cone))
