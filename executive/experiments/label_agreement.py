@@ -4,7 +4,9 @@ Each task drops a heap (seeds the training data never uses), samples Dex-Net MM 
 tilted view, labels them with ``world.oracle.grasp_truth`` and then tries each one for real: the
 heap is rebuilt in front of the HSR in a nominal world (no motion error, so the grasp is executed
 where it was planned), the base stands the graspable cylinder over the grasp, and the robot
-descends, closes, lifts 30 cm and holds 5 s, as in the grasp experiment.
+descends, closes, lifts 30 cm and holds 5 s, as in the grasp experiment. A part still held
+that has turned in the jaws by more than ``PIVOT_RAD`` counts as a failure ("pivoted"): the
+first turn of the base throws it out.
 """
 
 from __future__ import annotations
@@ -36,6 +38,9 @@ from ..world.world import World
 HEAP_OFFSET_XY = np.array([0.8, 0.0])
 """Where the heap is rebuilt, in front of the robot at home."""
 HELD_OUT_SEED = 900_000
+PIVOT_RAD = 0.5
+"""How far a held part may turn in the jaws over the lift and hold (the open-end wrench gripped
+on its prongs' corners turns 1 rad and falls at the first base turn)."""
 
 
 @dataclass(frozen=True)
@@ -66,12 +71,28 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
                            "wrist_roll": control.jaw_roll(target.theta, 0.0)})
         try:
             held = grasp_object(robot, GraspCandidate(target, MAX_THROW_M, 1.0, "trial"))
+            closed = {b: _in_hand(world, b) for b in bodies}
             verify_lift(robot, held)
         except SkillFailure as failure:
             return failure.kind
         except MotionTimeout:
             return "control.timeout"
-        return "success" if any(b in bodies for b in world.truth.held_objects()) else "not_held"
+        held_parts = [b for b in world.truth.held_objects() if b in bodies]
+        if not held_parts:
+            return "not_held"
+        turned = max(_angle_between(closed[b], _in_hand(world, b)) for b in held_parts)
+        return "pivoted" if turned > PIVOT_RAD else "success"
+
+
+def _in_hand(world: World, body: int) -> np.ndarray:
+    """Return a body's true rotation in the grasp point's frame (3 x 3)."""
+    return world.truth.tcp_transform()[:3, :3].T @ world.truth.object_rotation(body)
+
+
+def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
+    """Return the angle (rad) of the rotation taking ``a`` to ``b``."""
+    cos = (np.trace(a.T @ b) - 1.0) / 2.0
+    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 def heap_agreement(task: AgreementTask) -> list[dict]:
