@@ -22,6 +22,7 @@ from executive.skills.preference.gp import (
     GoodBadGP,
     ScoreGP,
     corrected_grasp,
+    most_uncertain,
     nearest_candidate,
 )
 from executive.skills.preference.labels import LabelFileError, write_frame
@@ -88,6 +89,18 @@ def test_gps_separate_a_planted_preference():
     assert np.median(np.abs(predicted - score[test]) / score[test]) < 0.2
     moved = CorrectionGP().fit(z[train], correction[train]).predict(z[test])
     assert np.mean(np.abs(moved - correction[test])) < 0.5 * np.mean(np.abs(correction[test]))
+
+
+def test_the_grasp_to_ask_about_next_lies_on_the_learned_boundary():
+    z, good, _, _ = planted(260, 0)
+    labelled = np.arange(30)
+    classifier = GoodBadGP().fit(z[labelled], good[labelled])
+    ask = most_uncertain(classifier, z, labelled)
+    assert ask not in labelled
+    p = classifier.prob_good(z)
+    assert abs(p[ask] - 0.5) == np.abs(np.delete(p, labelled) - 0.5).min()
+    with pytest.raises(ValueError, match="every grasp"):
+        most_uncertain(classifier, z[:30], labelled)
 
 
 def test_one_class_labels_give_that_class():

@@ -404,7 +404,8 @@ def preference_tables(result: dict) -> list[Table]:
     """Return the terminal tables of a preference bench ``result``: figures per
     representation and label count, then the pick rates and the first-object agreement."""
     data = result["data"]
-    reps = {"vae": result, **result["baselines"], "vae, scoops only": result["scoops_only"]}
+    reps = {"vae": result, "vae, asking the least sure": result["active_labels"],
+            **result["baselines"], "vae, scoops only": result["scoops_only"]}
     grasp = Table(title=f"Preference from labels ('score err': median |pred - true| / true "
                   f"on the good grasps): {data['test_grasps']} test grasps on "
                   f"{data['test_tools']} held-out tools, mean (min) over "

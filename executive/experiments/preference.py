@@ -44,6 +44,7 @@ from ..skills.preference.gp import (
     GoodBadGP,
     ScoreGP,
     corrected_grasp,
+    most_uncertain,
     nearest_candidate,
 )
 from ..skills.preference.model import to_grasp_frame
@@ -57,6 +58,8 @@ from ..world.reality import load_reality, reality_path
 
 VAE_IC_PATH = VAE_PATH.with_name("preference_vae_ic.pt")
 LABEL_SIZES = (10, 20, 30, 60)
+ACTIVE_START = 4
+"""Labels drawn at random before the page starts asking about the most uncertain grasp."""
 LABEL_POOL, TEST_POOL = 2, 3
 """The variant pools (``tool_variant``'s ``variant_seed``) of the label and test tools."""
 ANGLE_SCALE_M = 0.02
@@ -155,6 +158,20 @@ def _draw(rng: np.random.Generator, pool: dict, n: int) -> np.ndarray:
             return picked
 
 
+def active_draw(rng: np.random.Generator, x_pool: np.ndarray, pool: dict, n: int,
+                kernel: str, start: int = ACTIVE_START) -> np.ndarray:
+    """Return ``n`` pool indices in the order an operator would label them when the page asks
+    about the grasp the classifier is least sure of: ``start`` drawn at random (both verdicts
+    among them), then one at a time the most uncertain under the GP fitted to those before.
+    Every prefix is itself a label set. Raises ValueError as ``_draw`` does."""
+    picked = list(_draw(rng, pool, min(start, n)))
+    good = np.asarray(pool["good"])
+    while len(picked) < n:
+        classifier = GoodBadGP(kernel).fit(x_pool[picked], good[picked])
+        picked.append(most_uncertain(classifier, x_pool, np.array(picked)))
+    return np.array(picked)
+
+
 def _objects(data: dict) -> list[np.ndarray]:
     """Return, per tool, the row indices of Dex-Net MM's ranked candidates, rank 0 first."""
     keys = data["scene"].astype(np.int64) * 100 + data["instance"].astype(np.int64)
@@ -232,6 +249,22 @@ def grasp_figures(sets: dict, pool: dict, test: dict, settings: BenchSettings) -
             rows = [score_draw(x_pool, x_test, pool, test, d, settings.kernel, objects)
                     for d in draws]
             out[name][str(size)] = {k: _summary(rows, k) for k in rows[0]}
+    return out
+
+
+def active_figures(x_pool: np.ndarray, x_test: np.ndarray, pool: dict, test: dict,
+                   settings: BenchSettings) -> dict:
+    """Return the VAE's figures by label-set size with the labels chosen by uncertainty
+    (``active_draw``): ``settings.draws`` label sequences, each scored at every size."""
+    objects, largest = _objects(test), max(settings.sizes)
+    rng = np.random.default_rng([settings.seed, 1, largest])
+    sequences = [active_draw(rng, x_pool, pool, largest, settings.kernel)
+                 for _ in range(settings.draws)]
+    out = {}
+    for size in settings.sizes:
+        rows = [score_draw(x_pool, x_test, pool, test, order[:size], settings.kernel, objects)
+                for order in sequences]
+        out[str(size)] = {k: _summary(rows, k) for k in rows[0]}
     return out
 
 
@@ -347,6 +380,7 @@ def preference_bench(settings: BenchSettings, vae_path: Path = VAE_PATH,
     scoop_sets = {"vae": (sets["vae"][0][pool["family"] == "scoop"],
                           sets["vae"][1][test["family"] == "scoop"])}
     scoops = grasp_figures(scoop_sets, scoop_pool, scoop_test, settings)["vae"]
+    active = active_figures(*sets["vae"], pool, test, settings)
     picks = {size: {"human_guided": row["pick_human_guided"], "dexnet_mm":
                     row["pick_dexnet_mm"]["mean"], "corrected": row["pick_corrected"],
                     "best_score_human_guided": row["pick_best_human"],
@@ -364,6 +398,9 @@ def preference_bench(settings: BenchSettings, vae_path: Path = VAE_PATH,
         **_headline(main),
         "preferred_pick_rate": picks,
         "baselines": {name: _headline(rows) for name, rows in figures.items() if name != "vae"},
+        "active_labels": {**_headline(active),
+                          "preferred_pick_rate": {size: row["pick_human_guided"]
+                                                  for size, row in active.items()}},
         "scoops_only": {"test_grasps": int(len(scoop_test["good"])),
                         "label_pool_grasps": int(len(scoop_pool["good"])),
                         **_headline(scoops)},

@@ -92,6 +92,19 @@ class GoodBadGP:
         return self.prob_good(latents) > 0.5
 
 
+def most_uncertain(classifier: GoodBadGP, latents: np.ndarray,
+                   labelled: np.ndarray) -> int:
+    """Return the index of the grasp (a row of ``latents``) the fitted ``classifier`` is least
+    sure of, its probability of good nearest a half, among those not in ``labelled``: the one
+    to ask the operator about next. Raises ValueError when every grasp is labelled."""
+    p = classifier.prob_good(latents)
+    doubt = -np.abs(p - 0.5)
+    doubt[np.asarray(labelled, dtype=np.int64)] = -np.inf
+    if not np.isfinite(doubt).any():
+        raise ValueError("every grasp is labelled already")
+    return int(np.argmax(doubt))
+
+
 def _regressor(dims: int, kind: str) -> GaussianProcessRegressor:
     return GaussianProcessRegressor(make_kernel(dims, kind), normalize_y=True,
                                     n_restarts_optimizer=0, random_state=0)
