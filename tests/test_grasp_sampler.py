@@ -10,9 +10,8 @@ from executive.skills.grasping.depth_frame import DepthFrame, Edges, image_grasp
 from executive.skills.grasping.gqcnn import CROP_PX, crops
 from executive.skills.grasping.planner import MIN_TCP_HEIGHT_M
 from executive.skills.grasping.sampler import DepthOffsetSampler, HeightOffsetSampler
-from executive.world.catalogue.objects import by_id
 from executive.world.catalogue.shapes import box, make_spec
-from executive.world.oracle.grasp_truth import REASONS, TIP_BELOW_TCP_M, judge
+from executive.world.oracle.grasp_truth import REASONS, judge
 from executive.world.oracle.heap import Heap, look_at
 from executive.world.reality import NOMINAL
 
@@ -198,34 +197,3 @@ def test_the_height_offset_keeps_a_refit_grasp_below_the_local_top():
     assert box_high.z == pytest.approx(0.06 - 0.015, abs=0.003)
     assert box_low.z == pytest.approx(0.02)
     assert DepthOffsetSampler().constrain(frame, drifted) == drifted
-
-
-def test_the_friction_cone_of_a_grasp_label_is_the_pads_times_the_objects_own():
-    # Jaws 35 degrees off the long faces of a 40 x 120 mm box (the pads stay clear of its
-    # corners): inside the cone of a grippy part (pads 1.5 x 0.6 = 0.9, 42 degrees), outside
-    # that of a slippery one (1.5 x 0.4 = 0.6, 31 degrees).
-    grasp = np.array([[0.0, 0.0, 0.02, np.deg2rad(35.0)]])
-    verdicts = []
-    for friction in (0.6, 0.4):
-        spec = make_spec(f"test_box_mu_{friction}", "long box", (box(0.02, 0.06, 0.02),),
-                         0.05, friction, (0.2, 0.8, 0.2), cls="box")
-        with Heap([spec], np.random.default_rng(0), settle_s=0.2,
-                  placements=[(0.0, 0.0, 0.0)]) as heap:
-            com, mass = truth(heap)
-            verdicts.append(REASONS[judge(heap, grasp, com, mass).reason[0]])
-    assert verdicts == ["ok", "friction"]
-
-
-def test_a_grip_on_corners_far_from_the_centre_of_mass_is_labelled_a_torque_failure():
-    # The open-end wrench gripped across one end's prongs: square, the pads lie on the prongs'
-    # 18 mm faces; 20 degrees off, on their corners only, and the part pivots in the jaws
-    # (0.95 rad in a pybullet trial). Near the centre of mass the same corners hold it.
-    with Heap([by_id("wrench_1")], np.random.default_rng(0), settle_s=0.2,
-              placements=[(0.0, 0.0, 0.0)]) as heap:
-        com, mass = truth(heap)
-        off = np.pi / 2 + np.deg2rad(20.0)
-        grasps = np.array([[0.071, 0.0, TIP_BELOW_TCP_M, np.pi / 2],
-                           [0.071, 0.0, TIP_BELOW_TCP_M, off],
-                           [0.0, 0.0, TIP_BELOW_TCP_M, off]])
-        verdicts = [REASONS[r] for r in judge(heap, grasps, com, mass).reason]
-    assert verdicts == ["ok", "torque", "ok"]

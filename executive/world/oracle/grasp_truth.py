@@ -11,12 +11,9 @@ reason it can fail:
 3. ``two_objects`` / ``off_pad`` / ``friction``: the jaws touch different bodies, or the object
    lies under a pad's edge only, not its centre line (a light object is turned out of the
    jaws), or a contact
-   normal lies outside the friction cone of the jaw axis (the object squeezes out; the cone of
-   the pads' friction times the object's own, as pybullet combines them);
+   normal lies outside the friction cone of the jaw axis (the object squeezes out);
 4. ``torque``: gravity's torque about the jaw axis exceeds what the pads resist (a long object
-   gripped far from its centre of mass swings out). The pads resist in proportion to the patch
-   they touch: a face across the pad resists ``TORQUE_CAPACITY_NM``, two corners next to
-   nothing (an open-end wrench gripped across a prong's corners pivots in the jaws).
+   gripped far from its centre of mass swings out).
 
 The robust label of a grasp is its success rate over position perturbations (Gaussian, sigma
 ``perturb_m`` on x, y and z). Every ray of every grasp and perturbation goes to pybullet in one
@@ -30,19 +27,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...robot.hsr import FINGER_LENGTH_M, MAX_THROW_M, TCP_FROM_PALM_M
-from ..effects.base import FINGER_PAD_FRICTION
 from .heap import Heap
 
 FINGER_WIDTH_M = 0.025
 FINGER_THICKNESS_M = 0.012
 TIP_BELOW_TCP_M = FINGER_LENGTH_M - TCP_FROM_PALM_M
 PALM_HALF_ACROSS_M = 0.03
+CONTACT_FRICTION = 0.9
+"""Object against pad: pybullet multiplies the pads' 1.5 by the objects' typical 0.6."""
 TORQUE_CAPACITY_NM = 0.15
-"""Torque about the jaw axis the two pads resist before the object swings, touching a patch at
-least ``FULL_PATCH_M`` across."""
-FULL_PATCH_M = 0.02
-"""A contact patch this wide (its largest extent on the pad's face) resists the full torque; a
-smaller one resists in proportion."""
+"""Torque about the jaw axis the two pads resist before the object swings."""
 MIN_GRIP_M = 0.003
 PUSH_ASIDE_M = 0.003
 """A finger tip coming down on an edge lower than this pushes it aside, not lands on it."""
@@ -52,16 +46,9 @@ BATCH = 8192
 REASONS = ("ok", "collision", "miss", "two_objects", "off_pad", "friction", "torque")
 
 _ACROSS = (-0.9, 0.0, 0.9)
-"""Where the descent rays run across a finger, in half widths."""
-_CLOSING_ACROSS = (-0.9, -0.45, 0.0, 0.45, 0.9)
-"""Where the closing rays run across a pad: five, fine enough to tell an 18 mm face from a
-corner."""
 _HEIGHTS_ABOVE_TIP_M = (0.002, 0.006, 0.015, 0.035)
-_CENTRE_RAYS = np.array([c == 0.0 for _ in _HEIGHTS_ABOVE_TIP_M for c in _CLOSING_ACROSS])
+_CENTRE_RAYS = np.array([c == 0.0 for _ in _HEIGHTS_ABOVE_TIP_M for c in _ACROSS])
 """Which closing rays run along a pad's centre line."""
-_PAD_POINTS = np.array([(c * FINGER_WIDTH_M / 2, h) for h in _HEIGHTS_ABOVE_TIP_M
-                        for c in _CLOSING_ACROSS])
-"""Where each closing ray leaves the pad's face: (across, height) in metres."""
 
 
 @dataclass(frozen=True)
@@ -107,20 +94,12 @@ def _closing_rays(centre, axis, across, opening):
     tip = centre[:, 2] - TIP_BELOW_TCP_M
     starts, ends = [], []
     for h in _HEIGHTS_ABOVE_TIP_M:
-        for c in _CLOSING_ACROSS:
+        for c in _ACROSS:
             mid = centre + c * FINGER_WIDTH_M / 2 * across
             mid = np.column_stack([mid[:, :2], tip + h])
             starts.append(mid + opening / 2 * axis)
             ends.append(mid - opening / 2 * axis)
     return np.stack(starts, 1), np.stack(ends, 1)
-
-
-def patch_extent(touching: np.ndarray) -> np.ndarray:
-    """Return, per grasp, the largest distance (m) between two closing rays of one pad that
-    touch (``touching``: N x rays, in ``_PAD_POINTS``' order); 0 for a single ray or none."""
-    pairs = touching[:, :, None] & touching[:, None, :]
-    gaps = np.linalg.norm(_PAD_POINTS[:, None] - _PAD_POINTS[None], axis=-1)
-    return np.where(pairs, gaps, 0.0).max(axis=(1, 2))
 
 
 def _cast(heap: Heap, starts: np.ndarray, ends: np.ndarray):
@@ -178,21 +157,18 @@ def judge(heap: Heap, grasps: np.ndarray, com_of: dict[int, np.ndarray],
         centred = (hit & _CENTRE_RAYS & (bod == first[:, None])).any(axis=1)
         mean_normal = (nrm * touching[..., None]).sum(axis=1)
         mean_normal /= np.maximum(np.linalg.norm(mean_normal, axis=1, keepdims=True), 1e-9)
-        return stop, first, mixed, centred, mean_normal, patch_extent(touching)
+        return stop, first, mixed, centred, mean_normal
 
     f_body, b_body = np.split(body, split)[1:]
     f_frac, b_frac = np.split(fraction, split)[1:]
     f_norm, b_norm = np.split(normal, split)[1:]
-    stop_p, body_p, mixed_p, centred_p, normal_p, patch_p = jaw(hit_fwd, f_frac, f_body, f_norm)
-    stop_m, body_m, mixed_m, centred_m, normal_m, patch_m = jaw(hit_back, b_frac, b_body, b_norm)
-    resisted = TORQUE_CAPACITY_NM * np.minimum(1.0, np.minimum(patch_p, patch_m) / FULL_PATCH_M)
+    stop_p, body_p, mixed_p, centred_p, normal_p = jaw(hit_fwd, f_frac, f_body, f_norm)
+    stop_m, body_m, mixed_m, centred_m, normal_m = jaw(hit_back, b_frac, b_body, b_norm)
     off_pad = ~(centred_p & centred_m)
     gap = opening - stop_p - stop_m
     miss = ~np.isfinite(stop_p) | ~np.isfinite(stop_m) | (gap < MIN_GRIP_M)
     two = mixed_p | mixed_m | (body_p != body_m)
-    friction_of = {b: FINGER_PAD_FRICTION * heap.friction(b) for b in com_of}
-    mu = np.array([friction_of.get(int(b), 0.0) for b in body_p])
-    cos_cone = 1.0 / np.sqrt(1.0 + mu**2)
+    cos_cone = 1.0 / np.sqrt(1.0 + CONTACT_FRICTION**2)
     # The pad moving along -axis meets a surface whose normal points back along +axis.
     friction = ((np.einsum("ij,ij->i", normal_p, axis) < cos_cone)
                 | (np.einsum("ij,ij->i", normal_m, -axis) < cos_cone))
@@ -203,7 +179,7 @@ def judge(heap: Heap, grasps: np.ndarray, com_of: dict[int, np.ndarray],
     for k in np.nonzero(~(collision | miss | two | off_pad))[0]:
         com = com_of[int(body_p[k])]
         lever = abs(float((com - grip_mid[k]) @ across[k]))
-        torque[k] = mass_of[int(body_p[k])] * 9.81 * lever > resisted[k]
+        torque[k] = mass_of[int(body_p[k])] * 9.81 * lever > TORQUE_CAPACITY_NM
     reason = np.select([collision, miss, two, off_pad, friction, torque],
                        [1, 2, 3, 4, 5, 6], default=0)
     return Judgement(reason == 0, reason, np.where(np.isin(reason, (0, 4, 5, 6)), body_p, -1))

@@ -112,11 +112,6 @@ class Heap:
         """Return a body's mass (ground truth)."""
         return float(p.getDynamicsInfo(body, -1, physicsClientId=self._client)[0])
 
-    def friction(self, body: int) -> float:
-        """Return a body's lateral friction coefficient (ground truth; pybullet multiplies it
-        by what it touches)."""
-        return float(p.getDynamicsInfo(body, -1, physicsClientId=self._client)[1])
-
     def ray_hits(self, starts: np.ndarray, ends: np.ndarray) -> list[tuple]:
         """Return pybullet's first hit of each ray from ``starts`` to ``ends`` (M, 3 each):
         (body id or -1, link, hit fraction, hit position, hit normal), cast on one thread."""
