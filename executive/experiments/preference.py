@@ -59,7 +59,7 @@ from ..world.reality import load_reality, reality_path
 VAE_IC_PATH = VAE_PATH.with_name("preference_vae_ic.pt")
 LABEL_SIZES = (10, 20, 30, 60)
 ACTIVE_START = 4
-"""Labels drawn at random before the page starts asking about the most uncertain grasp."""
+"""Labels drawn at random before ``active_draw`` starts asking about the least sure grasp."""
 LABEL_POOL, TEST_POOL = 2, 3
 """The variant pools (``tool_variant``'s ``variant_seed``) of the label and test tools."""
 ANGLE_SCALE_M = 0.02
@@ -160,7 +160,7 @@ def _draw(rng: np.random.Generator, pool: dict, n: int) -> np.ndarray:
 
 def active_draw(rng: np.random.Generator, x_pool: np.ndarray, pool: dict, n: int,
                 kernel: str, start: int = ACTIVE_START) -> np.ndarray:
-    """Return ``n`` pool indices in the order an operator would label them when the page asks
+    """Return ``n`` pool indices in the order an operator would label them if each time asked
     about the grasp the classifier is least sure of: ``start`` drawn at random (both verdicts
     among them), then one at a time the most uncertain under the GP fitted to those before.
     Every prefix is itself a label set. Raises ValueError as ``_draw`` does."""
