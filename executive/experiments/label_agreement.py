@@ -15,6 +15,7 @@ from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from ..pool import map_tasks
 from ..robot.camera import XTION
@@ -80,7 +81,8 @@ def physical_trial(heap: Heap, grasp: GraspPose, seed: int) -> str:
         held_parts = [b for b in world.truth.held_objects() if b in bodies]
         if not held_parts:
             return "not_held"
-        turned = max(_angle_between(closed[b], _in_hand(world, b)) for b in held_parts)
+        turned = max(Rotation.from_matrix(closed[b].T @ _in_hand(world, b)).magnitude()
+                     for b in held_parts)
         return "pivoted" if turned > PIVOT_RAD else "success"
 
 
@@ -88,11 +90,6 @@ def _in_hand(world: World, body: int) -> np.ndarray:
     """Return a body's true rotation in the grasp point's frame (3 x 3)."""
     return world.truth.tcp_transform()[:3, :3].T @ world.truth.object_rotation(body)
 
-
-def _angle_between(a: np.ndarray, b: np.ndarray) -> float:
-    """Return the angle (rad) of the rotation taking ``a`` to ``b``."""
-    cos = (np.trace(a.T @ b) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 def heap_agreement(task: AgreementTask) -> list[dict]:

@@ -237,6 +237,14 @@ def _summary(rows: list[dict], key: str) -> dict:
             "max": float(values.max())}
 
 
+def _scored(x_pool: np.ndarray, x_test: np.ndarray, pool: dict, test: dict,
+            label_sets: list[np.ndarray], kernel: str, objects: list[np.ndarray]) -> dict:
+    """Return each ``score_draw`` figure summarised (mean, min, max) over ``label_sets``."""
+    rows = [score_draw(x_pool, x_test, pool, test, picked, kernel, objects)
+            for picked in label_sets]
+    return {k: _summary(rows, k) for k in rows[0]}
+
+
 def grasp_figures(sets: dict, pool: dict, test: dict, settings: BenchSettings) -> dict:
     """Return every representation's figures by label-set size: each size drawn
     ``settings.draws`` times (the same draws for every representation)."""
@@ -246,9 +254,8 @@ def grasp_figures(sets: dict, pool: dict, test: dict, settings: BenchSettings) -
         rng = np.random.default_rng([settings.seed, size])
         draws = [_draw(rng, pool, size) for _ in range(settings.draws)]
         for name, (x_pool, x_test) in sets.items():
-            rows = [score_draw(x_pool, x_test, pool, test, d, settings.kernel, objects)
-                    for d in draws]
-            out[name][str(size)] = {k: _summary(rows, k) for k in rows[0]}
+            out[name][str(size)] = _scored(x_pool, x_test, pool, test, draws, settings.kernel,
+                                           objects)
     return out
 
 
@@ -260,12 +267,9 @@ def active_figures(x_pool: np.ndarray, x_test: np.ndarray, pool: dict, test: dic
     rng = np.random.default_rng([settings.seed, 1, largest])
     sequences = [active_draw(rng, x_pool, pool, largest, settings.kernel)
                  for _ in range(settings.draws)]
-    out = {}
-    for size in settings.sizes:
-        rows = [score_draw(x_pool, x_test, pool, test, order[:size], settings.kernel, objects)
-                for order in sequences]
-        out[str(size)] = {k: _summary(rows, k) for k in rows[0]}
-    return out
+    return {str(size): _scored(x_pool, x_test, pool, test,
+                               [order[:size] for order in sequences], settings.kernel, objects)
+            for size in settings.sizes}
 
 
 # -- first object ----------------------------------------------------------------------------
