@@ -435,14 +435,16 @@ def preference_tables(result: dict) -> list[Table]:
                       f"{row['best_score_dexnet_mm']:.0%}", f"{row['reachable']:.0%}")
     first = result["first_object_agreement"]
     timing = result["gp_fit_predict"]
-    other = Table(title=f"First object from {first['demonstrations']} demonstrations; GP fit "
-                  f"+ predict on 60 labels: classifier {timing['classifier_median_s']:.2f} s, "
-                  f"all three {timing['median_s']:.2f} s")
+    other = Table(title=f"First object from {first['demonstrations']} demonstrations "
+                  f"({first['draws']} draws; mean, worst in brackets); GP fit + predict on 60 "
+                  f"labels: classifier {timing['classifier_median_s']:.2f} s, all three "
+                  f"{timing['median_s']:.2f} s")
     for column in ("agreement", "chance", "ask rate", "agreement when not asking"):
         other.add_column(column, justify="right")
     unasked = first["agreement_when_not_asking"]
-    other.add_row(f"{first['agreement']:.0%}", f"{first['chance']:.0%}",
-                  f"{first['ask_rate']:.0%}", "-" if unasked is None else f"{unasked:.0%}")
+    other.add_row(f"{first['agreement']:.0%} ({first['agreement_min']:.0%})",
+                  f"{first['chance']:.0%}", f"{first['ask_rate']:.0%}",
+                  "-" if unasked is None else f"{unasked:.0%}")
     goals = Table(title="Goals")
     goals.add_column("goal")
     goals.add_column("met")

@@ -38,6 +38,28 @@ def cmd_train_classifier(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train_tool_kinds(args: argparse.Namespace) -> int:
+    """Fit the tool-kind recogniser the first-object chooser reads and write it with its
+    record; print the record. A scene count below two prints an error and returns 2."""
+    from ..skills.preference.tool_kinds import TOOL_KINDS_PATH  # imports torch
+    from ..training.tool_kinds import train_tool_kinds
+
+    out = Path(args.out) if args.out else TOOL_KINDS_PATH
+    if (why := _out_problem(out)) is not None:
+        print(f"error: --out: {why}", file=sys.stderr)
+        return 2
+    try:
+        model, info = train_tool_kinds(args.scenes, seed=args.seed, workers=args.workers)
+    except ValueError as err:
+        print(f"error: --scenes: {err}", file=sys.stderr)
+        return 2
+    model.info["command"] = f"executive train tool-kinds --scenes {args.scenes} --seed {args.seed}"
+    info["command"] = model.info["command"]
+    model.save(out)
+    print(json.dumps({"out": str(out), **info}, indent=2))
+    return 0
+
+
 def _finite(text: str, lo: float, strict: bool) -> float:
     try:
         value = float(text)
@@ -181,6 +203,17 @@ def add_train_parsers(commands: argparse._SubParsersAction) -> None:
     classifier.add_argument("--out", help="model file to write (default: the packaged "
                             "executive/models/classifier.pt)")
     classifier.set_defaults(handler=cmd_train_classifier)
+    kinds = models.add_parser("tool-kinds", help="the recogniser that tells the preference "
+                              "tools' kinds apart by shape (read by the first-object chooser)")
+    kinds.add_argument("--scenes", type=positive_int, default=400,
+                       help="survey scenes of two to five tools each")
+    kinds.add_argument("--seed", type=seed, default=0,
+                       help="scene n is world seed 8000000 + 10000 * SEED + n, apart from the "
+                       "scenes 'bench preference' scores")
+    kinds.add_argument("--workers", type=positive_int, default=2)
+    kinds.add_argument("--out", help="model file to write (default: the packaged "
+                       "executive/models/tool_kinds.pt)")
+    kinds.set_defaults(handler=cmd_train_tool_kinds)
     vae = models.add_parser("vae", help="the grasp-crop VAE of the preference model (VAE-ic "
                             "with --beta above 0)")
     vae.add_argument("--scenes", type=positive_int, default=130,

@@ -22,7 +22,9 @@ Protocol (docs/preference_model.md, "The benchmark"):
   4 x 10 x 10), on PCA features (24 components of 4 x 25 x 25 crops, fitted on the label
   pool's crops), and the VAE-ic latents against the plain VAE's.
 - First object: ``demonstrations`` scenes of two to five tools, the operator's first pick in
-  each, teach ``ObjectChooser``; agreement is scored on ``choice_tests`` other scenes.
+  each, teach ``ObjectChooser`` (each object described by the tool-kind recogniser and its
+  distance); agreement is scored on ``choice_tests`` other scenes, for ``choice_draws`` sets
+  of demonstrations drawn from a pool of ``demonstration_pool`` scenes.
 """
 
 from __future__ import annotations
@@ -36,9 +38,7 @@ import cv2
 import numpy as np
 from sklearn.decomposition import PCA
 
-from ..geometry import apply
 from ..pool import map_tasks
-from ..robot.camera import XTION, deproject_at
 from ..skills.preference.gp import (
     CorrectionGP,
     GoodBadGP,
@@ -48,13 +48,12 @@ from ..skills.preference.gp import (
     nearest_candidate,
 )
 from ..skills.preference.model import to_grasp_frame
-from ..skills.preference.selection import ObjectChooser, shape_features
+from ..skills.preference.selection import ObjectChooser
+from ..skills.preference.tool_kinds import TOOL_KINDS_PATH, ToolKinds, describe
 from ..skills.preference.vae import VAE_PATH, TrainedVAE
-from ..training.preference_data import generate_crops, load_crops, place_tools
-from ..world.catalogue.preference import FAMILIES, preference_variant
-from ..world.oracle.heap import look_at
-from ..world.oracle.scripted_operator import MIN_GOOD_SCORE, ScriptedOperator, ToolScene
-from ..world.reality import load_reality, reality_path
+from ..training.preference_data import generate_crops, load_crops
+from ..training.tool_kinds import SURVEY_FROM_XY, survey_tools
+from ..world.oracle.scripted_operator import MIN_GOOD_SCORE, ScriptedOperator
 
 VAE_IC_PATH = VAE_PATH.with_name("preference_vae_ic.pt")
 LABEL_SIZES = (10, 20, 30, 60)
@@ -64,8 +63,6 @@ LABEL_POOL, TEST_POOL = 2, 3
 """The variant pools (``tool_variant``'s ``variant_seed``) of the label and test tools."""
 ANGLE_SCALE_M = 0.02
 """A radian of jaw angle counts as 2 cm when a corrected grasp looks for the nearest candidate."""
-REFERENCE_XY = (-0.7, 0.0)
-"""Where the robot stands in a first-object scene (the operator picks the nearest first)."""
 THESIS = {"accuracy_at_30": 0.90, "accuracy_at_60": 0.95, "latent_dim": 20,
           "table_5_1": {"vae": 0.864, "vae_ic": [0.712, 0.798]},
           "score_median_relative_error_at_60": 0.20}
@@ -86,6 +83,8 @@ class BenchSettings:
     sizes: tuple[int, ...] = LABEL_SIZES
     demonstrations: int = 20
     choice_tests: int = 50
+    demonstration_pool: int = 60
+    choice_draws: int = 10
     workers: int = 1
     kernel: str = "rbf"
 
@@ -275,59 +274,63 @@ def active_figures(x_pool: np.ndarray, x_test: np.ndarray, pool: dict, test: dic
 # -- first object ----------------------------------------------------------------------------
 
 
-def choice_scene(seed: int) -> tuple[np.ndarray, int] | None:
-    """Return one first-object scene's object features (K, F) and the operator's pick, or None
-    when fewer than two tools are seen. Two to five tools of random families (fresh variants)
-    lie on the floor; one survey frame from where the robot stands shows them."""
-    rng = np.random.default_rng(seed)
-    reality = load_reality(reality_path("hsr"))
-    reality.reset(seed)
-    tools = [preference_variant(FAMILIES[int(rng.integers(len(FAMILIES)))], rng)
-             for _ in range(int(rng.integers(2, 6)))]
-    tools, placements = place_tools(tools, rng)
-    if len(tools) < 2:
-        return None
-    T = look_at(np.array([REFERENCE_XY[0] + 0.3, 0.0, 1.0]), np.zeros(3))
-    operator = ScriptedOperator()
-    with ToolScene(tools, placements, rng) as scene:
-        view = scene.rgbd(T, reality)
-        seen, features = [], []
-        for body in scene.bodies:
-            v, u = np.nonzero((view.segmentation == body) & (view.depth_m > 0))
-            if len(u) < 30:
-                continue
-            camera = deproject_at(np.column_stack([u, v]).astype(np.float64),
-                                  view.depth_m[v, u].astype(np.float64), XTION)
-            features.append(shape_features(apply(T, camera), REFERENCE_XY))
-            seen.append((scene.spec_of[body], scene.pose(body)))
+def choice_scene(seed: int) -> tuple[list[np.ndarray], int] | None:
+    """Return one first-object scene's observed tools (each its surface points, (N, 3)) and
+    the operator's pick among them, or None when fewer than two tools are seen. Two to five
+    tools of random families (fresh variants) lie on the floor; one survey frame from where
+    the robot stands shows them (``training.tool_kinds.survey_tools``)."""
+    seen = survey_tools(seed)
     if len(seen) < 2:
         return None
-    return np.array(features), operator.first_choice(seen, REFERENCE_XY)
+    pick = ScriptedOperator().first_choice([(t.spec, t.pose) for t in seen], SURVEY_FROM_XY)
+    return [t.points for t in seen], pick
 
 
-def first_object_figures(settings: BenchSettings) -> dict:
+def first_object_figures(settings: BenchSettings, kinds_path: Path = TOOL_KINDS_PATH) -> dict:
     """Return the first-object agreement: ``ObjectChooser`` taught by ``demonstrations``
-    scenes, scored on ``choice_tests`` other scenes (world seeds 7_000_000 + ...)."""
+    scenes drawn ``choice_draws`` times from ``demonstration_pool`` scenes, each time scored on
+    the same ``choice_tests`` other scenes (world seeds 7_000_000 + 10_000 S + n, tests first),
+    every object described by the tool-kind recogniser at ``kinds_path``. The mean and the
+    worst draw are given; the utilities are the first draw's. Raises ModelFileError when the
+    recogniser's file cannot be read."""
+    recogniser = ToolKinds.load(kinds_path)
     base = 7_000_000 + 10_000 * settings.seed
-    needed = settings.demonstrations + settings.choice_tests
-    seeds = list(range(base, base + needed + 10))  # a few spare: a scene may show one tool
+    needed = settings.choice_tests + settings.demonstration_pool
+    seeds = list(range(base, base + needed + needed // 5))  # spares: some scenes show one tool
     scenes = [s for s in map_tasks(choice_scene, seeds, settings.workers,
                                    progress="first-object scenes") if s is not None][:needed]
-    teach, tests = scenes[:settings.demonstrations], scenes[settings.demonstrations:]
-    chooser = ObjectChooser(settings.kernel).fit(teach)
-    agree, asked, agree_unasked = [], [], []
-    for features, picked in tests:
-        choice = chooser.choose(features)
-        agree.append(choice.index == picked)
-        asked.append(choice.ask_operator)
-        if not choice.ask_operator:
-            agree_unasked.append(choice.index == picked)
-    chance = float(np.mean([1.0 / len(f) for f, _ in tests]))
-    return {"demonstrations": len(teach), "test_scenes": len(tests),
-            "agreement": float(np.mean(agree)), "chance": chance,
-            "ask_rate": float(np.mean(asked)),
-            "agreement_when_not_asking": float(np.mean(agree_unasked)) if agree_unasked
-            else None}
+    described = [(describe(points, SURVEY_FROM_XY, recogniser), pick)
+                 for points, pick in scenes]
+    tests, pool = described[:settings.choice_tests], described[settings.choice_tests:]
+    rng = np.random.default_rng(settings.seed)
+    draws, choosers = [], []
+    for _ in range(settings.choice_draws):
+        teach = rng.choice(len(pool), settings.demonstrations, replace=False)
+        chooser = ObjectChooser().fit([(pool[i][0].rows, pool[i][1]) for i in teach])
+        choices = [(chooser.choose(d.rows, d.confidence), picked) for d, picked in tests]
+        unasked = [c.index == picked for c, picked in choices if not c.ask_operator]
+        draws.append({"agreement": float(np.mean([c.index == p for c, p in choices])),
+                      "ask_rate": float(np.mean([c.ask_operator for c, _ in choices])),
+                      "agreement_when_not_asking": float(np.mean(unasked)) if unasked
+                      else None})
+        choosers.append(chooser)
+    kinds = len(recogniser.kinds)
+    utility = choosers[0].utility(np.eye(kinds + 1))
+    agreement = [d["agreement"] for d in draws]
+    unasked = [d["agreement_when_not_asking"] for d in draws
+               if d["agreement_when_not_asking"] is not None]
+    return {"demonstrations": settings.demonstrations, "test_scenes": len(tests),
+            "draws": len(draws), "demonstration_pool": len(pool),
+            "agreement": float(np.mean(agreement)), "agreement_min": float(np.min(agreement)),
+            "chance": float(np.mean([1.0 / len(d.rows) for d, _ in tests])),
+            "ask_rate": float(np.mean([d["ask_rate"] for d in draws])),
+            "agreement_when_not_asking": float(np.mean(unasked)) if unasked else None,
+            "per_draw": draws,
+            "kind_utility": {k: round(float(u), 3)
+                             for k, u in zip(recogniser.kinds, utility[:kinds], strict=True)},
+            "utility_per_metre": round(float(utility[kinds]), 3),
+            "recogniser": {"held_out_accuracy": recogniser.info.get("held_out_accuracy"),
+                           "command": recogniser.info.get("command")}}
 
 
 # -- the whole bench -------------------------------------------------------------------------

@@ -156,18 +156,17 @@ def scene_samples(task: SceneTask) -> tuple[np.ndarray, np.ndarray]:
             np.array([CLASSES.index(v.cls) for v in views], np.int64))
 
 
-def fit(x: np.ndarray, y: np.ndarray, seed: int, epochs: int = 400,
-        weight_decay: float = 1e-3) -> AppearanceClassifier:
-    """Return a classifier fitted to features ``x`` and class indices ``y`` (full-batch Adam,
-    one thread, so the same inputs and seed give the same weights). The weight decay of 1e-3
-    (1e-4 before) keeps it smoother past the training range: gain 1.6 on held-out scenes rose
-    from 96 % to 98 %."""
+def fit_network(network: nn.Module, x: np.ndarray, y: np.ndarray, seed: int, epochs: int,
+                weight_decay: float) -> tuple[np.ndarray, np.ndarray]:
+    """Fit the classifier ``network`` to features ``x`` (N, F) and class indices ``y`` (N,) by
+    full-batch Adam with cross-entropy, on one thread, so the same inputs and seed give the
+    same weights; return the feature scaling it was fitted under (mean, scale; float32), and
+    leave the network in evaluation mode."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         torch.manual_seed(seed)
         mean, scale = x.mean(axis=0), x.std(axis=0) + 1e-3
-        network = build_network(len(CLASSES))
         optimiser = torch.optim.Adam(network.parameters(), lr=1e-2,
                                      weight_decay=weight_decay)
         inputs = torch.from_numpy((x - mean) / scale).float()
@@ -181,8 +180,17 @@ def fit(x: np.ndarray, y: np.ndarray, seed: int, epochs: int = 400,
     finally:
         torch.set_num_threads(threads)
     network.eval()
-    return AppearanceClassifier(network, mean.astype(np.float32), scale.astype(np.float32),
-                                CLASSES)
+    return mean.astype(np.float32), scale.astype(np.float32)
+
+
+def fit(x: np.ndarray, y: np.ndarray, seed: int, epochs: int = 400,
+        weight_decay: float = 1e-3) -> AppearanceClassifier:
+    """Return a classifier fitted to features ``x`` and class indices ``y`` (``fit_network``).
+    The weight decay of 1e-3 (1e-4 before) keeps it smoother past the training range: gain 1.6
+    on held-out scenes rose from 96 % to 98 %."""
+    network = build_network(len(CLASSES))
+    mean, scale = fit_network(network, x, y, seed, epochs, weight_decay)
+    return AppearanceClassifier(network, mean, scale, CLASSES)
 
 
 def train_classifier(scenes: int, seed: int = 0, workers: int = 1,

@@ -1,13 +1,19 @@
 """Which object the operator picks first, learned from demonstrations.
 
-Each detected object is described by what a robot observes of it (``shape_features``: its
-footprint's length, the width and length of its wider end, the width of its narrower part, its
-height, its area, and its distance from the robot), and a demonstration is one scene's objects
-with the one the operator picked first. ``ObjectChooser`` learns a pairwise preference: a GP
-classifier on (features of a, features of b) that says whether a was picked before b, trained
-on every (picked, other) pair of the demonstrations and its mirror. An object's appeal is its
-mean probability of beating every other object in the scene; the chooser picks the most
-appealing.
+A demonstration is one scene's objects, each described by a row of features, with the one the
+operator picked first. ``ObjectChooser`` learns a utility, linear in the features, from every
+(picked, other) pair of the demonstrations: a Bradley-Terry model, whose chance that a is
+picked before b is sigmoid(u(a) - u(b)), fitted by L2-regularised logistic regression on the
+pairs' feature differences and their mirrors. An object's appeal is its mean chance of being
+picked before every other object of its scene; the chooser picks the most appealing.
+
+The rows the bench and the policy give it (``tool_kinds.describe``) are the recogniser's
+probability of each kind of tool and the object's distance from the robot, so the utility
+learns how much the operator prefers each kind and how much nearer counts: a preference over
+kinds of object, as the thesis's detector classes give it. ``shape_features`` are what the
+recogniser reads. A GP classifier on the raw shape features, paired, agreed with the operator
+on 68 % of held-out scenes from 20 demonstrations: the families' shapes overlap too much for
+so few pairs to find them.
 
 When to ask the operator again (the thesis lets the detector's confidence decide): a choice is
 handed back to the operator when the detector's confidence in the chosen object is below
@@ -22,8 +28,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from .gp import GoodBadGP
+from scipy.special import expit
+from sklearn.linear_model import LogisticRegression
 
 ASK_BELOW_DETECTION = 0.6
 """Below this detector confidence in the chosen object, ask the operator."""
@@ -89,68 +95,58 @@ class Choice:
 
 @dataclass
 class ObjectChooser:
-    """Learns the operator's first pick from demonstrations: lists of object features (K, F)
-    and the index picked."""
+    """Learns the operator's first pick from demonstrations: each the scene's object feature
+    rows (K, F) and the index picked. ``regularisation`` is the inverse L2 weight of the
+    logistic fit (scikit-learn's C), on features scaled to unit spread."""
 
-    kernel: str = "rbf"
+    regularisation: float = 1.0
     demonstrations: list[tuple[np.ndarray, int]] = field(default_factory=list)
-    _gp: GoodBadGP | None = None
-    _mean: np.ndarray | None = None
+    _weights: np.ndarray | None = None
     _std: np.ndarray | None = None
 
     def add(self, features: np.ndarray, picked: int) -> ObjectChooser:
         """Add one demonstration (the scene's object features (K, F), the index picked) and
         refit; return self. Raises ValueError for a scene of fewer than two objects or an
         index outside it."""
-        f = np.asarray(features, np.float64)
-        if f.ndim != 2 or len(f) < 2 or not 0 <= picked < len(f):
-            raise ValueError(f"a demonstration needs two objects or more and a pick among "
-                             f"them, got features {f.shape} and pick {picked}")
-        self.demonstrations.append((f, int(picked)))
+        self.demonstrations.append(_demonstration(features, picked))
         return self._refit()
 
     def fit(self, demonstrations: Sequence[tuple[np.ndarray, int]]) -> ObjectChooser:
         """Replace the demonstrations with ``demonstrations`` and refit; return self. Raises
         ValueError as ``add`` does."""
-        self.demonstrations = []
-        for features, picked in demonstrations:
-            f = np.asarray(features, np.float64)
-            if f.ndim != 2 or len(f) < 2 or not 0 <= picked < len(f):
-                raise ValueError(f"a demonstration needs two objects or more and a pick "
-                                 f"among them, got features {f.shape} and pick {picked}")
-            self.demonstrations.append((f, int(picked)))
+        self.demonstrations = [_demonstration(f, picked) for f, picked in demonstrations]
         return self._refit()
 
     def _refit(self) -> ObjectChooser:
         every = np.concatenate([f for f, _ in self.demonstrations])
-        self._mean, self._std = every.mean(axis=0), every.std(axis=0) + 1e-9
-        pairs, wins = [], []
+        self._std = every.std(axis=0) + 1e-9
+        differences = []
         for f, picked in self.demonstrations:
-            z = (f - self._mean) / self._std
-            for other in range(len(f)):
-                if other != picked:
-                    pairs += [np.concatenate([z[picked], z[other]]),
-                              np.concatenate([z[other], z[picked]])]
-                    wins += [True, False]
-        self._gp = GoodBadGP(self.kernel).fit(np.array(pairs), np.array(wins))
+            z = f / self._std
+            differences += [z[picked] - z[other] for other in range(len(f)) if other != picked]
+        x = np.array(differences)
+        fit = LogisticRegression(C=self.regularisation, fit_intercept=False)
+        fit.fit(np.concatenate([x, -x]), np.r_[np.ones(len(x)), np.zeros(len(x))])
+        self._weights = fit.coef_[0]
         return self
+
+    def utility(self, features: np.ndarray) -> np.ndarray:
+        """Return each object's learned utility (K,): higher is picked sooner. Raises
+        RuntimeError before any demonstration."""
+        if self._weights is None or self._std is None:
+            raise RuntimeError("the chooser has no demonstration")
+        return (np.asarray(features, np.float64) / self._std) @ self._weights
 
     def appeal(self, features: np.ndarray) -> np.ndarray:
         """Return each object's appeal (K,): its mean probability of being picked before each
         other object of the scene (1 for a lone object). Raises RuntimeError before any
         demonstration."""
-        if self._gp is None or self._mean is None or self._std is None:
-            raise RuntimeError("the chooser has no demonstration")
-        z = (np.asarray(features, np.float64) - self._mean) / self._std
-        k = len(z)
+        u = self.utility(features)
+        k = len(u)
         if k == 1:
             return np.ones(1)
-        a, b = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
-        off = a != b
-        p = self._gp.prob_good(np.concatenate([z[a[off]], z[b[off]]], axis=1))
-        grid = np.zeros((k, k))
-        grid[off] = p
-        return grid.sum(axis=1) / (k - 1)
+        beats = expit(u[:, None] - u[None, :])
+        return (beats.sum(axis=1) - 0.5) / (k - 1)  # less the diagonal's 0.5
 
     def choose(self, features: np.ndarray, detection_confidence: Sequence[float] | None = None
                ) -> Choice:
@@ -164,3 +160,13 @@ class ObjectChooser:
         confidence = 1.0 if detection_confidence is None else float(detection_confidence[best])
         ask = confidence < ASK_BELOW_DETECTION or appeal[best] < ASK_BELOW_APPEAL
         return Choice(best, float(appeal[best]), confidence, bool(ask))
+
+
+def _demonstration(features: np.ndarray, picked: int) -> tuple[np.ndarray, int]:
+    """Return one demonstration as the chooser keeps it. Raises ValueError for a scene of fewer
+    than two objects or a pick outside it."""
+    f = np.asarray(features, np.float64)
+    if f.ndim != 2 or len(f) < 2 or not 0 <= picked < len(f):
+        raise ValueError(f"a demonstration needs two objects or more and a pick among them, "
+                         f"got features {f.shape} and pick {picked}")
+    return f, int(picked)
