@@ -52,12 +52,14 @@ def test_a_chooser_on_kinds_learns_which_kind_comes_first(unseen_tools):
     assert max(utility, key=utility.get) == "hammer"
 
 
-def test_training_writes_a_recogniser_that_loads_with_its_record(tmp_path):
-    model, info = train_tool_kinds(4, seed=3)
+def test_training_twice_on_one_seed_writes_the_same_recogniser_file(tmp_path):
+    paths = [tmp_path / "a" / "kinds.pt", tmp_path / "b" / "kinds.pt"]  # torch.save writes
+    for path in paths:                                                  # the name in the file
+        model, info = train_tool_kinds(4, seed=3)
+        model.save(path)
     assert info["held_out_samples"] > 0 and "render_s" in info
-    path = tmp_path / "kinds.pt"
-    model.save(path)
-    again = ToolKinds.load(path)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    again = ToolKinds.load(paths[0])
     assert again.kinds == model.kinds and again.info == model.info
     shape = np.random.default_rng(0).uniform(0.02, 0.3, (3, 6))
     assert np.allclose(again.probabilities(shape), model.probabilities(shape))

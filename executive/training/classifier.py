@@ -13,6 +13,7 @@ ground-truth segmentation, used for labels only), and an MLP is fitted on ``feat
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -156,16 +157,18 @@ def scene_samples(task: SceneTask) -> tuple[np.ndarray, np.ndarray]:
             np.array([CLASSES.index(v.cls) for v in views], np.int64))
 
 
-def fit_network(network: nn.Module, x: np.ndarray, y: np.ndarray, seed: int, epochs: int,
-                weight_decay: float) -> tuple[np.ndarray, np.ndarray]:
-    """Fit the classifier ``network`` to features ``x`` (N, F) and class indices ``y`` (N,) by
-    full-batch Adam with cross-entropy, on one thread, so the same inputs and seed give the
-    same weights; return the feature scaling it was fitted under (mean, scale; float32), and
-    leave the network in evaluation mode."""
+def fit_network(build: Callable[[], nn.Module], x: np.ndarray, y: np.ndarray, seed: int,
+                epochs: int, weight_decay: float) -> tuple[nn.Module, np.ndarray, np.ndarray]:
+    """Return a classifier network made by ``build`` (its weights drawn under ``seed``) and
+    fitted to features ``x`` (N, F) and class indices ``y`` (N,) by full-batch Adam with
+    cross-entropy, on one thread, so the same inputs and seed give the same weights; with the
+    feature scaling it was fitted under (mean, scale; float32). The network is left in
+    evaluation mode."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         torch.manual_seed(seed)
+        network = build()
         mean, scale = x.mean(axis=0), x.std(axis=0) + 1e-3
         optimiser = torch.optim.Adam(network.parameters(), lr=1e-2,
                                      weight_decay=weight_decay)
@@ -180,7 +183,7 @@ def fit_network(network: nn.Module, x: np.ndarray, y: np.ndarray, seed: int, epo
     finally:
         torch.set_num_threads(threads)
     network.eval()
-    return mean.astype(np.float32), scale.astype(np.float32)
+    return network, mean.astype(np.float32), scale.astype(np.float32)
 
 
 def fit(x: np.ndarray, y: np.ndarray, seed: int, epochs: int = 400,
@@ -188,8 +191,8 @@ def fit(x: np.ndarray, y: np.ndarray, seed: int, epochs: int = 400,
     """Return a classifier fitted to features ``x`` and class indices ``y`` (``fit_network``).
     The weight decay of 1e-3 (1e-4 before) keeps it smoother past the training range: gain 1.6
     on held-out scenes rose from 96 % to 98 %."""
-    network = build_network(len(CLASSES))
-    mean, scale = fit_network(network, x, y, seed, epochs, weight_decay)
+    network, mean, scale = fit_network(lambda: build_network(len(CLASSES)), x, y, seed,
+                                       epochs, weight_decay)
     return AppearanceClassifier(network, mean, scale, CLASSES)
 
 

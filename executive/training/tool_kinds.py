@@ -91,8 +91,8 @@ def kind_samples(seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 def fit(x: np.ndarray, y: np.ndarray, seed: int) -> ToolKinds:
     """Return a recogniser fitted to shape features ``x`` and family indices ``y``."""
-    network = build_network(len(FAMILIES))
-    mean, scale = fit_network(network, x, y, seed, EPOCHS, WEIGHT_DECAY)
+    network, mean, scale = fit_network(lambda: build_network(len(FAMILIES)), x, y, seed,
+                                       EPOCHS, WEIGHT_DECAY)
     return ToolKinds(network, mean, scale, FAMILIES)
 
 
