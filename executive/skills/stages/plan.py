@@ -4,19 +4,56 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from ...robot.observation import Observation
 from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner, NoGrasp
 from ..perception import Detection
 
+FLAT_PART_M = 0.015
+"""An object seen lower than this is a flat part (a sheet offcut, a wrench or pliers lying
+flat): the jaws take it from the floor and their pads meet only its edges, a few millimetres
+tall."""
+ELONGATED_SHARE = 0.8
+"""A footprint whose narrow side is at most this share of its long side has a narrow side."""
+ACROSS_NARROW_RAD = np.deg2rad(30.0)
+"""Jaws whose axis lies within this of the footprint's narrow direction close across it."""
+
+
+def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
+                      ) -> list[GraspCandidate]:
+    """Return ``candidates`` with, for a flat, elongated object, those that close across its
+    narrow side first (each group in the planner's order); otherwise as they are.
+
+    Pads closing across the narrow side meet the long edges, whose contact lines resist the
+    part turning about the jaw axis; pads on the short ends, or on two corners, hold a flat
+    part by a few millimetres of edge and it swings out on the way to the bin (single-part
+    missions of the sheet-metal offcut, docs/declutter.md).
+    """
+    xy = detection.footprint
+    if detection.height_m >= FLAT_PART_M or len(xy) < 3 or len(candidates) < 2:
+        return list(candidates)
+    centred = xy - xy.mean(axis=0)
+    axes = np.linalg.svd(centred, full_matrices=False)[2]
+    long_side, narrow_side = (float(np.ptp(np.percentile(centred @ a, (2, 98)))) for a in axes)
+    if narrow_side > ELONGATED_SHARE * long_side:
+        return list(candidates)
+    narrow = np.arctan2(axes[1][1], axes[1][0])
+    off = [abs((c.pose.theta - narrow + np.pi / 2) % np.pi - np.pi / 2) for c in candidates]
+    across = [c for c, a in zip(candidates, off, strict=True) if a <= ACROSS_NARROW_RAD]
+    centre = xy.mean(axis=0)
+    across.sort(key=lambda c: abs((np.array([c.pose.x, c.pose.y]) - centre) @ axes[0]))
+    return across + [c for c, a in zip(candidates, off, strict=True) if a > ACROSS_NARROW_RAD]
+
 
 def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
              exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
-    """Return the planner's grasps, best first. Raises SkillFailure plan.no_grasp when it
-    has none."""
+    """Return the planner's grasps, best first, those across a flat part's narrow side ahead
+    of the rest (``narrow_side_first``). Raises SkillFailure plan.no_grasp when it has none."""
     try:
-        return planner.plan(detection, obs, exclude)
+        return narrow_side_first(planner.plan(detection, obs, exclude), detection)
     except NoGrasp as err:
         raise SkillFailure("plan.no_grasp", str(err)) from None
 

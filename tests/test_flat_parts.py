@@ -1,0 +1,54 @@
+"""Flat parts: the plan stage puts the grasps that close across a flat part's narrow side, near
+its middle, ahead of the rest."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from executive.skills.control import GraspPose
+from executive.skills.grasping import GraspCandidate
+from executive.skills.perception import Detection
+from executive.skills.stages.plan import FLAT_PART_M, narrow_side_first
+
+
+def lying(length_m: float, width_m: float, height_m: float, yaw: float) -> Detection:
+    """A detection of a box footprint centred at (1, 0), its long side at ``yaw``."""
+    u, v = np.meshgrid(np.linspace(-0.5, 0.5, 40), np.linspace(-0.5, 0.5, 25))
+    local = np.column_stack([u.ravel() * length_m, v.ravel() * width_m])
+    c, s = np.cos(yaw), np.sin(yaw)
+    xy = local @ np.array([[c, s], [-s, c]]) + (1.0, 0.0)
+    points = np.column_stack([xy, np.full(len(xy), height_m)])
+    return Detection(np.zeros((4, 4), bool), points, points.mean(axis=0), height_m, (0, 0, 4, 4))
+
+
+def candidate(along_m: float, theta: float, yaw: float, quality: float) -> GraspCandidate:
+    x, y = 1.0 + along_m * np.cos(yaw), along_m * np.sin(yaw)
+    return GraspCandidate(GraspPose(x, y, 0.011, theta), 0.1, quality, "dexnet_mm")
+
+
+def test_a_flat_parts_grasps_across_its_narrow_side_near_the_middle_come_first():
+    yaw = 0.4
+    lengthwise = candidate(0.0, yaw + 0.1, yaw, 0.9)  # jaws along the long side
+    across_end = candidate(0.035, yaw + np.pi / 2 + 0.2, yaw, 0.8)
+    across_middle = candidate(-0.005, yaw - np.pi / 2 - 0.3, yaw, 0.7)  # theta wraps by pi
+    corner = candidate(0.02, yaw + np.pi / 4 + 0.1, yaw, 0.85)  # 45 degrees off: not across
+    ranked = narrow_side_first([lengthwise, across_end, corner, across_middle],
+                               lying(0.08, 0.05, 0.012, yaw))
+    assert ranked == [across_middle, across_end, lengthwise, corner]
+
+
+def test_tall_or_round_objects_keep_the_planners_order():
+    yaw = 0.0
+    grasps = [candidate(0.0, 0.0, yaw, 0.9), candidate(0.03, np.pi / 2, yaw, 0.8)]
+    tall = lying(0.08, 0.05, FLAT_PART_M + 0.005, yaw)
+    square = lying(0.06, 0.055, 0.01, yaw)
+    assert narrow_side_first(grasps, tall) == grasps
+    assert narrow_side_first(grasps, square) == grasps
+
+
+def test_the_pca_planners_order_is_already_narrow_side_first():
+    from executive.skills.grasping.pca import PcaPlanner
+
+    sheet = lying(0.08, 0.05, 0.012, 1.1)
+    ranked = PcaPlanner().plan(sheet, None)
+    assert narrow_side_first(ranked, sheet) == ranked
