@@ -130,6 +130,18 @@ def test_object_chooser_learns_a_planted_first_pick():
     assert chooser.choose(scenes[20][0], [0.1] * 7).ask_operator  # the detector is unsure
 
 
+def test_a_feature_the_demonstrations_never_vary_does_not_swing_the_choice():
+    rng = np.random.default_rng(4)
+    scenes = []
+    for _ in range(20):  # the first feature decides; the second is all but constant
+        f = np.column_stack([rng.normal(size=4), rng.normal(0.0, 1e-6, 4)])
+        scenes.append((f, int(np.argmax(f[:, 0]))))
+    chooser = ObjectChooser().fit(scenes)
+    unseen = np.array([[1.0, 0.0], [0.0, 1.0]])  # the second object shows the unseen feature
+    assert chooser.choose(unseen).index == 0
+    assert abs(chooser.utility(unseen)[1]) < abs(chooser.utility(unseen)[0])
+
+
 def test_shape_features_find_the_head():
     handle = np.column_stack([np.linspace(-0.15, 0.0, 300), np.zeros(300), np.full(300, 0.02)])
     yy, xx = np.meshgrid(np.linspace(-0.05, 0.05, 20), np.linspace(0.0, 0.04, 20))

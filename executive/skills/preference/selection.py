@@ -7,7 +7,7 @@ picked before b is sigmoid(u(a) - u(b)), fitted by L2-regularised logistic regre
 pairs' feature differences and their mirrors. An object's appeal is its mean chance of being
 picked before every other object of its scene; the chooser picks the most appealing.
 
-The rows the bench and the policy give it (``tool_kinds.describe``) are the recogniser's
+The rows the bench gives it (``tool_kinds.describe``) are the recogniser's
 probability of each kind of tool and the object's distance from the robot, so the utility
 learns how much the operator prefers each kind and how much nearer counts: a preference over
 kinds of object, as the thesis's detector classes give it. ``shape_features`` are what the
@@ -41,6 +41,9 @@ WIDE_SHARE = 0.6
 """Along its length, an object is part of its head where it is wider than this share of its
 widest."""
 BINS = 24
+MIN_SPREAD = 0.01
+"""The least spread a feature is scaled by: one the demonstrations barely vary (the
+probability of a kind of tool none of them shows) must not swing an unseen object's utility."""
 
 
 def shape_features(points_xyz: np.ndarray, reference_xy: Sequence[float] = (0.0, 0.0)
@@ -97,7 +100,8 @@ class Choice:
 class ObjectChooser:
     """Learns the operator's first pick from demonstrations: each the scene's object feature
     rows (K, F) and the index picked. ``regularisation`` is the inverse L2 weight of the
-    logistic fit (scikit-learn's C), on features scaled to unit spread."""
+    logistic fit (scikit-learn's C), on features scaled to unit spread over the
+    demonstrations' objects (a spread under MIN_SPREAD counts as MIN_SPREAD)."""
 
     regularisation: float = 1.0
     demonstrations: list[tuple[np.ndarray, int]] = field(default_factory=list)
@@ -119,7 +123,7 @@ class ObjectChooser:
 
     def _refit(self) -> ObjectChooser:
         every = np.concatenate([f for f, _ in self.demonstrations])
-        self._std = every.std(axis=0) + 1e-9
+        self._std = np.maximum(every.std(axis=0), MIN_SPREAD)
         differences = []
         for f, picked in self.demonstrations:
             z = f / self._std
