@@ -49,6 +49,7 @@ def test_tall_or_round_objects_keep_the_planners_order():
 def test_the_pca_planners_order_is_already_narrow_side_first():
     from executive.skills.grasping.pca import PcaPlanner
 
-    sheet = lying(0.08, 0.05, 0.012, 1.1)
-    ranked = PcaPlanner().plan(sheet, None)
-    assert narrow_side_first(ranked, sheet) == ranked
+    for yaw in np.linspace(0.0, np.pi, 13):
+        sheet = lying(0.08, 0.05, 0.012, yaw)
+        ranked = PcaPlanner().plan(sheet, None)
+        assert narrow_side_first(ranked, sheet) == ranked

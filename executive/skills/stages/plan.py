@@ -44,7 +44,10 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
     off = [abs((c.pose.theta - narrow + np.pi / 2) % np.pi - np.pi / 2) for c in candidates]
     across = [c for c, a in zip(candidates, off, strict=True) if a <= ACROSS_NARROW_RAD]
     centre = xy.mean(axis=0)
-    across.sort(key=lambda c: abs((np.array([c.pose.x, c.pose.y]) - centre) @ axes[0]))
+    # Rounded to 0.1 mm, so that grasps the planner placed symmetrically about the middle
+    # (the PCA planner's alternatives) keep its order.
+    across.sort(key=lambda c: round(abs(float((np.array([c.pose.x, c.pose.y]) - centre)
+                                              @ axes[0])), 4))
     return across + [c for c, a in zip(candidates, off, strict=True) if a > ACROSS_NARROW_RAD]
 
 
