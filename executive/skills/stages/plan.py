@@ -25,25 +25,27 @@ ACROSS_NARROW_RAD = np.deg2rad(30.0)
 def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
                       ) -> list[GraspCandidate]:
     """Return ``candidates`` with, for a flat, elongated object, those that close across its
-    narrow side first (each group in the planner's order); otherwise as they are.
+    narrow side first, nearest the footprint's middle first, then the rest in the planner's
+    order; for any other object, as they are.
 
-    Pads closing across the narrow side meet the long edges, whose contact lines resist the
-    part turning about the jaw axis; pads on the short ends, or on two corners, hold a flat
-    part by a few millimetres of edge and it swings out on the way to the bin (single-part
-    missions of the sheet-metal offcut, docs/declutter.md).
+    Pads closing across the narrow side near the middle meet the long edges, whose contact
+    lines resist the part turning about the jaw axis, close to its centre of mass; pads on the
+    short ends or on two corners hold a flat part by a few millimetres of edge, and it swings
+    out on the way to the bin (single-part missions of the sheet-metal offcut,
+    docs/declutter.md).
     """
     xy = detection.footprint
     if detection.height_m >= FLAT_PART_M or len(xy) < 3 or len(candidates) < 2:
         return list(candidates)
-    centred = xy - xy.mean(axis=0)
-    axes = np.linalg.svd(centred, full_matrices=False)[2]
-    long_side, narrow_side = (float(np.ptp(np.percentile(centred @ a, (2, 98)))) for a in axes)
+    centre = xy.mean(axis=0)
+    axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
+    long_side, narrow_side = (float(np.ptp(np.percentile((xy - centre) @ a, (2, 98))))
+                              for a in axes)
     if narrow_side > ELONGATED_SHARE * long_side:
         return list(candidates)
     narrow = np.arctan2(axes[1][1], axes[1][0])
     off = [abs((c.pose.theta - narrow + np.pi / 2) % np.pi - np.pi / 2) for c in candidates]
     across = [c for c, a in zip(candidates, off, strict=True) if a <= ACROSS_NARROW_RAD]
-    centre = xy.mean(axis=0)
     # Rounded to 0.1 mm, so that grasps the planner placed symmetrically about the middle
     # (the PCA planner's alternatives) keep its order.
     across.sort(key=lambda c: round(abs(float((np.array([c.pose.x, c.pose.y]) - centre)
