@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -20,22 +21,7 @@ def cmd_train_classifier(args: argparse.Namespace) -> int:
     from ..skills.classify import CLASSIFIER_PATH  # imports torch: only when training
     from ..training.classifier import train_classifier
 
-    out = Path(args.out) if args.out else CLASSIFIER_PATH
-    if (why := _out_problem(out)) is not None:
-        print(f"error: --out: {why}", file=sys.stderr)
-        return 2
-    try:
-        model, info = train_classifier(args.scenes, seed=args.seed, workers=args.workers)
-    except ValueError as err:
-        print(f"error: --scenes: {err}", file=sys.stderr)
-        return 2
-    # The worker count changes nothing in the result: it is left out of the command.
-    model.info["command"] = (f"executive train classifier --scenes {args.scenes} "
-                             f"--seed {args.seed}")
-    info["command"] = model.info["command"]
-    model.save(out)
-    print(json.dumps({"out": str(out), **info}, indent=2))
-    return 0
+    return _fit_on_scenes(args, CLASSIFIER_PATH, train_classifier, "classifier")
 
 
 def cmd_train_tool_kinds(args: argparse.Namespace) -> int:
@@ -44,16 +30,27 @@ def cmd_train_tool_kinds(args: argparse.Namespace) -> int:
     from ..skills.preference.tool_kinds import TOOL_KINDS_PATH  # imports torch
     from ..training.tool_kinds import train_tool_kinds
 
-    out = Path(args.out) if args.out else TOOL_KINDS_PATH
+    return _fit_on_scenes(args, TOOL_KINDS_PATH, train_tool_kinds, "tool-kinds")
+
+
+def _fit_on_scenes(args: argparse.Namespace, default_out: Path, train: Callable,
+                   model_name: str) -> int:
+    """Fit a model with ``train(scenes, seed=, workers=)`` (it returns the model and its
+    record), note the command that reproduces it, write it to ``--out`` (default
+    ``default_out``) and print the record; return 0, or 2 after printing an error for an
+    unwritable ``--out`` or a scene count ``train`` refuses."""
+    out = Path(args.out) if args.out else default_out
     if (why := _out_problem(out)) is not None:
         print(f"error: --out: {why}", file=sys.stderr)
         return 2
     try:
-        model, info = train_tool_kinds(args.scenes, seed=args.seed, workers=args.workers)
+        model, info = train(args.scenes, seed=args.seed, workers=args.workers)
     except ValueError as err:
         print(f"error: --scenes: {err}", file=sys.stderr)
         return 2
-    model.info["command"] = f"executive train tool-kinds --scenes {args.scenes} --seed {args.seed}"
+    # The worker count changes nothing in the result: it is left out of the command.
+    model.info["command"] = (f"executive train {model_name} --scenes {args.scenes} "
+                             f"--seed {args.seed}")
     info["command"] = model.info["command"]
     model.save(out)
     print(json.dumps({"out": str(out), **info}, indent=2))
