@@ -187,29 +187,31 @@ def cmd_train_preference(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_scene_model_flags(parser: argparse.ArgumentParser, scenes: int, seed_help: str,
+                           model_file: str, scenes_help: str | None = None) -> None:
+    """Add the flags of a model fitted on rendered scenes: --scenes (default ``scenes``),
+    --seed, --workers and --out (default the packaged executive/models/``model_file``)."""
+    parser.add_argument("--scenes", type=positive_int, default=scenes, help=scenes_help)
+    parser.add_argument("--seed", type=seed, default=0, help=seed_help)
+    parser.add_argument("--workers", type=positive_int, default=2)
+    parser.add_argument("--out", help="model file to write (default: the packaged "
+                        f"executive/models/{model_file})")
+
+
 def add_train_parsers(commands: argparse._SubParsersAction) -> None:
     """Add ``train`` and its subcommands to the top-level parser."""
     train = commands.add_parser("train", help="fit a model on simulated data")
     models = train.add_subparsers(dest="model", required=True)
     classifier = models.add_parser("classifier", help="the appearance classifier")
-    classifier.add_argument("--scenes", type=positive_int, default=120)
-    classifier.add_argument("--seed", type=seed, default=0,
-                            help="scene i is world seed 10000 * SEED + i; keep SEED below 100 "
-                            "so that no scene is one 'bench recognition' scores")
-    classifier.add_argument("--workers", type=positive_int, default=2)
-    classifier.add_argument("--out", help="model file to write (default: the packaged "
-                            "executive/models/classifier.pt)")
+    _add_scene_model_flags(classifier, 120, "scene i is world seed 10000 * SEED + i; keep SEED "
+                           "below 100 so that no scene is one 'bench recognition' scores",
+                           "classifier.pt")
     classifier.set_defaults(handler=cmd_train_classifier)
     kinds = models.add_parser("tool-kinds", help="the recogniser that tells the preference "
                               "tools' kinds apart by shape (read by the first-object chooser)")
-    kinds.add_argument("--scenes", type=positive_int, default=400,
-                       help="survey scenes of two to five tools each")
-    kinds.add_argument("--seed", type=seed, default=0,
-                       help="scene n is world seed 8000000 + 10000 * SEED + n, apart from the "
-                       "scenes 'bench preference' scores")
-    kinds.add_argument("--workers", type=positive_int, default=2)
-    kinds.add_argument("--out", help="model file to write (default: the packaged "
-                       "executive/models/tool_kinds.pt)")
+    _add_scene_model_flags(kinds, 400, "scene n is world seed 8000000 + 10000 * SEED + n, apart "
+                           "from the scenes 'bench preference' scores", "tool_kinds.pt",
+                           scenes_help="survey scenes of two to five tools each")
     kinds.set_defaults(handler=cmd_train_tool_kinds)
     vae = models.add_parser("vae", help="the grasp-crop VAE of the preference model (VAE-ic "
                             "with --beta above 0)")

@@ -303,7 +303,7 @@ def first_object_figures(settings: BenchSettings, kinds_path: Path = TOOL_KINDS_
                  for points, pick in scenes]
     tests, pool = described[:settings.choice_tests], described[settings.choice_tests:]
     rng = np.random.default_rng(settings.seed)
-    draws, choosers = [], []
+    draws, first = [], None
     for _ in range(settings.choice_draws):
         teach = rng.choice(len(pool), settings.demonstrations, replace=False)
         chooser = ObjectChooser().fit([(pool[i][0].rows, pool[i][1]) for i in teach])
@@ -313,9 +313,9 @@ def first_object_figures(settings: BenchSettings, kinds_path: Path = TOOL_KINDS_
                       "ask_rate": float(np.mean([c.ask_operator for c, _ in choices])),
                       "agreement_when_not_asking": float(np.mean(unasked)) if unasked
                       else None})
-        choosers.append(chooser)
+        first = first or chooser
     kinds = len(recogniser.kinds)
-    utility = choosers[0].utility(np.eye(kinds + 1))
+    utility = first.utility(np.eye(kinds + 1))
     agreement = [d["agreement"] for d in draws]
     unasked = [d["agreement_when_not_asking"] for d in draws
                if d["agreement_when_not_asking"] is not None]
