@@ -11,11 +11,12 @@ from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner, NoGrasp
 from ..perception import Detection
+from .grasp import FLOOR_GRASP_MAX_HEIGHT_M
 
-FLAT_PART_M = 0.015
-"""An object seen lower than this is a flat part (a sheet offcut, a wrench or pliers lying
-flat): the jaws take it from the floor and their pads meet only its edges, a few millimetres
-tall."""
+LOW_PART_M = FLOOR_GRASP_MAX_HEIGHT_M
+"""An object seen lower than this is a low part (a sheet offcut, a wrench lying flat, a
+drill-bit case): the jaws take it from the floor and their pads meet only the lowest
+millimetres of its sides, which resist little torque about the jaw axis."""
 ELONGATED_SHARE = 0.8
 """A footprint whose narrow side is at most this share of its long side has a narrow side."""
 ACROSS_NARROW_RAD = np.deg2rad(30.0)
@@ -24,18 +25,18 @@ ACROSS_NARROW_RAD = np.deg2rad(30.0)
 
 def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
                       ) -> list[GraspCandidate]:
-    """Return ``candidates`` with, for a flat, elongated object, those that close across its
+    """Return ``candidates`` with, for a low, elongated object, those that close across its
     narrow side first, nearest the footprint's middle first, then the rest in the planner's
     order; for any other object, as they are.
 
-    Pads closing across the narrow side near the middle meet the long edges, whose contact
+    Pads closing across the narrow side near the middle meet the long sides, whose contact
     lines resist the part turning about the jaw axis, close to its centre of mass; pads on the
-    short ends or on two corners hold a flat part by a few millimetres of edge, and it swings
-    out on the way to the bin (single-part missions of the sheet-metal offcut,
-    docs/declutter.md).
+    short ends, on two corners, or a few centimetres from the middle hold a low part by a few
+    millimetres of side, and it swings out on the way to the bin (single-part missions of the
+    sheet-metal offcut and the drill-bit case, docs/declutter.md).
     """
     xy = detection.footprint
-    if detection.height_m >= FLAT_PART_M or len(xy) < 3 or len(candidates) < 2:
+    if detection.height_m >= LOW_PART_M or len(xy) < 3 or len(candidates) < 2:
         return list(candidates)
     centre = xy.mean(axis=0)
     axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
@@ -55,7 +56,7 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
 
 def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
              exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
-    """Return the planner's grasps, best first, those across a flat part's narrow side ahead
+    """Return the planner's grasps, best first, those across a low part's narrow side ahead
     of the rest (``narrow_side_first``). Raises SkillFailure plan.no_grasp when it has none."""
     try:
         return narrow_side_first(planner.plan(detection, obs, exclude), detection)

@@ -1,4 +1,4 @@
-"""Flat parts: the plan stage puts the grasps that close across a flat part's narrow side, near
+"""Low parts: the plan stage puts the grasps that close across a low part's narrow side, near
 its middle, ahead of the rest."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import numpy as np
 from executive.skills.control import GraspPose
 from executive.skills.grasping import GraspCandidate
 from executive.skills.perception import Detection
-from executive.skills.stages.plan import FLAT_PART_M, narrow_side_first
+from executive.skills.stages.plan import LOW_PART_M, narrow_side_first
 
 
 def lying(length_m: float, width_m: float, height_m: float, yaw: float) -> Detection:
@@ -37,10 +37,20 @@ def test_a_flat_parts_grasps_across_its_narrow_side_near_the_middle_come_first()
     assert ranked == [across_middle, across_end, lengthwise, corner]
 
 
+def test_a_low_case_taken_from_the_floor_is_gripped_across_near_its_middle():
+    # The drill-bit case (130 x 55 x 18 mm): Dex-Net MM's best grasps on it lay 20 degrees off
+    # across and 3 cm from the middle, and fell on the way to the bin.
+    yaw = -1.2
+    off_middle = candidate(0.03, yaw + np.pi / 2 + 0.33, yaw, 0.98)
+    middle = candidate(0.002, yaw + np.pi / 2 - 0.3, yaw, 0.9)
+    ranked = narrow_side_first([off_middle, middle], lying(0.13, 0.055, 0.018, yaw))
+    assert ranked == [middle, off_middle]
+
+
 def test_tall_or_round_objects_keep_the_planners_order():
     yaw = 0.0
     grasps = [candidate(0.0, 0.0, yaw, 0.9), candidate(0.03, np.pi / 2, yaw, 0.8)]
-    tall = lying(0.08, 0.05, FLAT_PART_M + 0.005, yaw)
+    tall = lying(0.08, 0.05, LOW_PART_M + 0.005, yaw)
     square = lying(0.06, 0.055, 0.01, yaw)
     assert narrow_side_first(grasps, tall) == grasps
     assert narrow_side_first(grasps, square) == grasps
