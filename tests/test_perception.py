@@ -139,6 +139,21 @@ def test_replanning_skips_a_grasp_that_failed():
         filter_excluded([first], [first.pose])
 
 
+def test_a_part_across_the_workspaces_edge_is_seen_clipped_and_one_inside_it_is_not():
+    (x0, _), _ = workspace_bounds()
+    with World(seed=0, reality=load_reality(reality_path("hsr"))) as world:
+        world.add_object(by_id("drill_bit_case_1"), x0 - 0.02, -0.2, 0.0)  # its long side along x
+        world.add_object(by_id("drill_bit_case_1"), 1.0, 0.2, 0.0)
+        world.settle(0.5)
+        robot = SimulatedRobot(world)
+        robot.move_joints(survey_posture())
+        found = segment(robot.capture(), workspace_bounds(), robot.base_pose()[:2],
+                        np.random.default_rng(0))
+    by_y = sorted(found, key=lambda d: d.centroid[1])
+    assert [d.clipped for d in by_y] == [True, False]
+    assert np.ptp(by_y[0].footprint[:, 0]) < 0.06 < np.ptp(by_y[1].footprint[:, 0])
+
+
 def test_a_look_off_the_workspace_finds_a_fallen_part_but_not_the_bins_nor_one_at_a_wall():
     world = World(seed=0, reality=load_reality(reality_path("hsr")))
     bx, by = bin_centres()["box"]

@@ -1,5 +1,7 @@
 """Object tracks: association across views, nudges, pooled classes, and the attempt bound."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -47,6 +49,27 @@ def test_an_object_dropped_on_the_way_is_found_where_it_fell_with_its_attempts()
     assert fallen.track == wrench.track
     assert other.track != wrench.track  # the place it was picked from holds another object
     assert np.allclose(book.get(wrench.track).position[:2], [0.86, -0.64], atol=0.01)
+
+
+def test_a_fallen_object_seen_cut_by_the_workspace_edge_keeps_its_track_and_length():
+    # The drill-bit case fell across the workspace's near edge: the survey saw 6 of its 13 cm.
+    book = TrackBook(CLASSES)
+    (case,) = book.observe([seen(1.0, 0.0, 0.13, "box")])
+    length = book.get(case.track).length_m
+    book.dropped(case.track, np.array([0.42, -0.2]))
+    sliver = replace(seen(0.41, -0.18, 0.06, "box"), clipped=True)
+    (fallen,) = book.observe([sliver])
+    assert fallen.track == case.track
+    assert book.get(case.track).length_m == length
+    assert book.observe([seen(0.39, -0.19, 0.13, "box")])[0].track == case.track
+
+
+def test_an_object_first_seen_clipped_is_matched_when_seen_whole():
+    book = TrackBook(CLASSES)
+    (part,) = book.observe([replace(seen(1.0, 0.0, 0.05, "box"), clipped=True)])
+    (whole,) = book.observe([seen(1.0, 0.005, 0.13, "box")])
+    assert whole.track == part.track
+    assert not book.get(part.track).length_clipped
 
 
 def test_an_undisturbed_object_far_from_its_track_is_another_object():

@@ -119,6 +119,10 @@ class Detection:
     """The classifier's probability of each class, in its order, for this view alone."""
     track: int | None = None
     """The id of the object's track once the view is associated (``tracking.TrackBook``)."""
+    clipped: bool = False
+    """Whether the region may be only part of the object: it reaches the image's edge, or
+    meets raised points left out of the search (beyond the workspace's edge, inside the
+    robot's footprint, in a kept-out area), so its footprint is at most the object's."""
 
     def with_label(self, label: str, confidence: float,
                    posterior: tuple[float, ...] | None = None) -> Detection:
@@ -296,6 +300,7 @@ def segment_frame(obs: Observation, rng: np.random.Generator,
     else:
         coloured = colour_contrast(obs.rgb, near_floor) > MIN_COLOUR_CONTRAST
     candidate = valid & inside & (height < 0.4)
+    left_out = valid & ~inside & (height > MIN_HEIGHT_M) & (height < 0.4)
     region, rim = np.ones(depth.shape, bool), np.zeros(depth.shape, bool)
     if settings.support_extent:
         region, rim = regions.support_extent(valid & (np.abs(height) < FLOOR_TOLERANCE_M))
@@ -327,7 +332,8 @@ def segment_frame(obs: Observation, rng: np.random.Generator,
         top = float(np.percentile(height[region_px], 95))
         detections.append(Detection(region_px, pts, pts.mean(axis=0), top,
                                     (int(u.min()), int(v.min()), int(u.max()) + 1,
-                                     int(v.max()) + 1)))
+                                     int(v.max()) + 1),
+                                    clipped=_clipped(region_px, u, v, left_out)))
     share = float(np.mean(np.abs(floor.height(sample)) < FLOOR_TOLERANCE_M))
     return Segmentation(detections, floor, share, region)
 
@@ -358,6 +364,24 @@ def _inside(points: np.ndarray,
         inside &= (np.hypot(points[..., 0] - base_xy[0], points[..., 1] - base_xy[1])
                    > ROBOT_CLEARANCE_M)
     return inside
+
+
+CLIP_MARGIN_PX = 2
+"""A region this near the image's edge, or this near a raised point left out of the search,
+may continue beyond what was seen."""
+
+
+def _clipped(region: np.ndarray, u: np.ndarray, v: np.ndarray, left_out: np.ndarray) -> bool:
+    """Return True when ``region`` (boolean image, pixels ``u``, ``v``) comes within
+    CLIP_MARGIN_PX of the image's edge or of a ``left_out`` pixel."""
+    if _near_border(u, v, region.shape, CLIP_MARGIN_PX):
+        return True
+    m = CLIP_MARGIN_PX
+    h, w = region.shape
+    v0, v1, u0, u1 = max(v.min() - m, 0), min(v.max() + m + 1, h), max(u.min() - m, 0), \
+        min(u.max() + m + 1, w)
+    near = cv2.dilate(region[v0:v1, u0:u1].astype(np.uint8), np.ones((2 * m + 1,) * 2, np.uint8))
+    return bool((near.astype(bool) & left_out[v0:v1, u0:u1]).any())
 
 
 def _near_border(u: np.ndarray, v: np.ndarray, shape: tuple[int, ...], margin: int) -> bool:

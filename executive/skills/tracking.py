@@ -8,7 +8,9 @@ class posterior pooled over every view of it, its size, the mission's bookkeepin
 
 Each view's detections are matched to the live tracks by the Hungarian assignment over a cost
 that adds the squared Mahalanobis distance of the position, a size term and a class term; a
-pair outside the position gate or of very different size is never matched. An object a failed
+pair outside the position gate or of very different size is never matched, except that a
+clipped view (``Detection.clipped``, part of an object cut by the edge of what was searched)
+may be shorter than its object by any amount. An object a failed
 grasp may have pushed has its track ``disturb``-ed: its covariance grows so that the gate
 reaches as far as a grasp can push it, and the track keeps its attempts and exclusions there.
 """
@@ -60,6 +62,8 @@ class Track:
     length_m: float
     detection: Detection
     """The latest detection of it."""
+    length_clipped: bool = False
+    """Whether ``length_m`` comes from clipped views only: the object may be longer."""
     log_posteriors: list[np.ndarray] = field(default_factory=list)
     weights: list[float] = field(default_factory=list)
     state: str = "active"
@@ -132,7 +136,10 @@ class TrackBook:
                 track = self._start(d)
             elif track.state == "active":
                 track.filter.update(d.centroid, SEEN_SIGMA_M**2)
-                track.length_m = _length(d)
+                if not d.clipped or track.length_clipped:
+                    track.length_m = max(_length(d), track.length_m) if d.clipped \
+                        else _length(d)
+                    track.length_clipped = d.clipped
                 track.unseen = 0
             track.detection = d
             track.add_view(d)
@@ -188,7 +195,7 @@ class TrackBook:
 
     def _start(self, d: Detection) -> Track:
         track = Track(len(self.tracks) + 1, ObjectTracker(d.centroid, SEEN_SIGMA_M**2),
-                      _length(d), d)
+                      _length(d), d, length_clipped=d.clipped)
         self.tracks.append(track)
         return track
 
@@ -226,7 +233,14 @@ def _pair_cost(d: Detection, t: Track, classes: tuple[str, ...]) -> float | None
     distance2 = float(residual @ np.linalg.solve(innovation, residual))
     if distance2 > GATE_CHI2:
         return None
-    ratio = abs(np.log(_length(d) / t.length_m))
+    ratio = float(np.log(_length(d) / t.length_m))
+    # A clipped view shows only part of its object, so it may be shorter than the object; an
+    # object seen only clipped so far may be longer than it looked.
+    if d.clipped:
+        ratio = max(ratio, 0.0)
+    if t.length_clipped:
+        ratio = min(ratio, 0.0)
+    ratio = abs(ratio)
     if ratio > np.log(SIZE_RATIO_MAX):
         return None
     cost = distance2 + SIZE_WEIGHT * ratio
