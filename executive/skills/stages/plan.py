@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
+from ...robot.hsr import TCP_FROM_PALM_M
 from ...robot.observation import Observation
 from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner, NoGrasp
+from ..grasping.pca import PALM_CLEARANCE_M
 from ..perception import Detection
 from .grasp import FLOOR_GRASP_MAX_HEIGHT_M
 
@@ -54,12 +57,28 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
     return across + [c for c, a in zip(candidates, off, strict=True) if a > ACROSS_NARROW_RAD]
 
 
+def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
+               ) -> list[GraspCandidate]:
+    """Return ``candidates``, each grasp raised where needed so that the palm,
+    TCP_FROM_PALM_M above the grasp point, stays PALM_CLEARANCE_M above the object's seen top.
+
+    A tall object seen from the close, steep view shows antipodal edges low on its sides:
+    Dex-Net MM's grasps on the 177 mm lubricant can came 76-82 mm up, and the palm met its top
+    on the way down. The PCA planner keeps to the same limit.
+    """
+    lowest = detection.height_m - TCP_FROM_PALM_M + PALM_CLEARANCE_M
+    return [c if c.pose.z >= lowest else replace(c, pose=replace(c.pose, z=lowest))
+            for c in candidates]
+
+
 def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
              exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
-    """Return the planner's grasps, best first, those across a low part's narrow side ahead
-    of the rest (``narrow_side_first``). Raises SkillFailure plan.no_grasp when it has none."""
+    """Return the planner's grasps, best first, each clear of the palm (``palm_clear``), those
+    across a low part's narrow side ahead of the rest (``narrow_side_first``). Raises
+    SkillFailure plan.no_grasp when it has none."""
     try:
-        return narrow_side_first(planner.plan(detection, obs, exclude), detection)
+        return narrow_side_first(palm_clear(planner.plan(detection, obs, exclude), detection),
+                                 detection)
     except NoGrasp as err:
         raise SkillFailure("plan.no_grasp", str(err)) from None
 

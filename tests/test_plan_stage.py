@@ -1,14 +1,17 @@
-"""Low parts: the plan stage puts the grasps that close across a low part's narrow side, near
-its middle, ahead of the rest."""
+"""The plan stage's rules over any policy's grasps: those across a low part's narrow side, near
+its middle, go ahead of the rest; none leaves the palm on a tall object's top."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from executive.robot.hsr import TCP_FROM_PALM_M
 from executive.skills.control import GraspPose
 from executive.skills.grasping import GraspCandidate
+from executive.skills.grasping.pca import PALM_CLEARANCE_M
 from executive.skills.perception import Detection
-from executive.skills.stages.plan import LOW_PART_M, narrow_side_first
+from executive.skills.stages.plan import LOW_PART_M, narrow_side_first, palm_clear
 
 
 def lying(length_m: float, width_m: float, height_m: float, yaw: float) -> Detection:
@@ -63,3 +66,14 @@ def test_the_pca_planners_order_is_already_narrow_side_first():
         sheet = lying(0.08, 0.05, 0.012, yaw)
         ranked = PcaPlanner().plan(sheet, None)
         assert narrow_side_first(ranked, sheet) == ranked
+
+
+def test_no_grasp_leaves_the_palm_on_a_tall_objects_top():
+    can = lying(0.06, 0.06, 0.177, 0.0)  # the lubricant can, upright
+    low = candidate(0.0, 0.3, 0.0, 0.99)  # 11 mm up: the palm would be 96 mm up the can
+    high = GraspCandidate(GraspPose(1.0, 0.0, 0.15, 0.3), 0.1, 0.9, "dexnet_mm")
+    raised, kept = palm_clear([low, high], can)
+    assert raised.pose.z + TCP_FROM_PALM_M == pytest.approx(0.177 + PALM_CLEARANCE_M)
+    assert (raised.pose.x, raised.pose.theta, raised.quality) == (low.pose.x, 0.3, 0.99)
+    assert kept == high
+    assert palm_clear([low], lying(0.08, 0.05, 0.05, 0.0)) == [low]
