@@ -9,8 +9,9 @@ class posterior pooled over every view of it, its size, the mission's bookkeepin
 Each view's detections are matched to the live tracks by the Hungarian assignment over a cost
 that adds the squared Mahalanobis distance of the position, a size term and a class term; a
 pair outside the position gate or of very different size is never matched, except that a
-clipped view (``Detection.clipped``, part of an object cut by the edge of what was searched)
-may be shorter than its object by any amount. An object a failed
+clipped view (``Detection.clipped``: part of an object, cut by the edge of what was searched)
+may be shorter than its track, and a track seen only in clipped views longer than it looked,
+by any amount. An object a failed
 grasp may have pushed has its track ``disturb``-ed: its covariance grows so that the gate
 reaches as far as a grasp can push it, and the track keeps its attempts and exclusions there.
 """
@@ -136,10 +137,10 @@ class TrackBook:
                 track = self._start(d)
             elif track.state == "active":
                 track.filter.update(d.centroid, SEEN_SIGMA_M**2)
-                if not d.clipped or track.length_clipped:
-                    track.length_m = max(_length(d), track.length_m) if d.clipped \
-                        else _length(d)
-                    track.length_clipped = d.clipped
+                if not d.clipped:
+                    track.length_m, track.length_clipped = _length(d), False
+                elif track.length_clipped:
+                    track.length_m = max(track.length_m, _length(d))
                 track.unseen = 0
             track.detection = d
             track.add_view(d)
