@@ -313,7 +313,8 @@ def first_object_figures(settings: BenchSettings, kinds_path: Path = TOOL_KINDS_
                       "ask_rate": float(np.mean([c.ask_operator for c, _ in choices])),
                       "agreement_when_not_asking": float(np.mean(unasked)) if unasked
                       else None})
-        first = first or chooser
+        if first is None:
+            first = chooser
     kinds = len(recogniser.kinds)
     utility = first.utility(np.eye(kinds + 1))
     agreement = [d["agreement"] for d in draws]

@@ -23,6 +23,12 @@ PALM_CLEARANCE_M = 0.015
 above it) this far above the object's top: on a 177 mm can half height put the palm on it."""
 
 
+def palm_limit(top_m: float) -> float:
+    """Return the lowest grasp point that keeps the palm PALM_CLEARANCE_M above an object's
+    top ``top_m`` (world height)."""
+    return top_m - TCP_FROM_PALM_M + PALM_CLEARANCE_M
+
+
 def _span(centred: np.ndarray, axis: np.ndarray) -> float:
     """Return the object's extent along ``axis``, robust to the few flying pixels that depth
     noise leaves at an object's edge."""
@@ -47,8 +53,7 @@ class PcaPlanner:
         axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
         along, across = axes[0], axes[1]
         length, width = _span(xy - centre, along), _span(xy - centre, across)
-        z = max(0.5 * detection.height_m,
-                detection.height_m - TCP_FROM_PALM_M + PALM_CLEARANCE_M, MIN_TCP_HEIGHT_M)
+        z = max(0.5 * detection.height_m, palm_limit(detection.height_m), MIN_TCP_HEIGHT_M)
         theta_across = float(np.arctan2(across[1], across[0]))
         candidates = []
         for shift, quality in ((0.0, 1.0), (0.2, 0.8), (-0.2, 0.8), (0.35, 0.6), (-0.35, 0.6)):

@@ -7,12 +7,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...robot.hsr import TCP_FROM_PALM_M
 from ...robot.observation import Observation
 from ..control import GraspPose
 from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner, NoGrasp
-from ..grasping.pca import PALM_CLEARANCE_M
+from ..grasping.pca import palm_limit
 from ..perception import Detection
 from .grasp import FLOOR_GRASP_MAX_HEIGHT_M
 
@@ -42,9 +41,9 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
     if detection.height_m >= LOW_PART_M or len(xy) < 3 or len(candidates) < 2:
         return list(candidates)
     centre = xy.mean(axis=0)
-    axes = np.linalg.svd(xy - centre, full_matrices=False)[2]
-    long_side, narrow_side = (float(np.ptp(np.percentile((xy - centre) @ a, (2, 98))))
-                              for a in axes)
+    centred = xy - centre
+    axes = np.linalg.svd(centred, full_matrices=False)[2]
+    long_side, narrow_side = (float(np.ptp(np.percentile(centred @ a, (2, 98)))) for a in axes)
     if narrow_side > ELONGATED_SHARE * long_side:
         return list(candidates)
     narrow = np.arctan2(axes[1][1], axes[1][0])
@@ -59,14 +58,14 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
 
 def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
                ) -> list[GraspCandidate]:
-    """Return ``candidates``, each grasp raised where needed so that the palm,
-    TCP_FROM_PALM_M above the grasp point, stays PALM_CLEARANCE_M above the object's seen top.
+    """Return ``candidates``, each grasp raised where needed so that the palm stays clear of
+    the object's seen top (``pca.palm_limit``, the PCA planner's own lowest grasp).
 
     A tall object seen from the close, steep view shows antipodal edges low on its sides:
     Dex-Net MM's grasps on the 177 mm lubricant can came 76-82 mm up, and the palm met its top
-    on the way down. The PCA planner keeps to the same limit.
+    on the way down.
     """
-    lowest = detection.height_m - TCP_FROM_PALM_M + PALM_CLEARANCE_M
+    lowest = palm_limit(detection.height_m)
     return [c if c.pose.z >= lowest else replace(c, pose=replace(c.pose, z=lowest))
             for c in candidates]
 
