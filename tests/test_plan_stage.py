@@ -1,5 +1,6 @@
 """The plan stage's rules over any policy's grasps: those across a low part's narrow side, near
-its middle, go ahead of the rest; none leaves the palm on a tall object's top."""
+its middle, or through a compact low part's middle, go ahead of the rest; none leaves the palm
+on a tall object's top, none the tips within the lift's error of the floor."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ from executive.skills.control import GraspPose
 from executive.skills.grasping import GraspCandidate
 from executive.skills.grasping.pca import PALM_CLEARANCE_M
 from executive.skills.perception import Detection
-from executive.skills.stages.plan import LOW_PART_M, narrow_side_first, palm_clear
+from executive.skills.stages.grasp import FLOOR_GRASP_TCP_M
+from executive.skills.stages.plan import LOW_PART_M, low_part_order, palm_clear, tips_clear
 
 
 def lying(length_m: float, width_m: float, height_m: float, yaw: float) -> Detection:
@@ -35,7 +37,7 @@ def test_a_flat_parts_grasps_across_its_narrow_side_near_the_middle_come_first()
     across_end = candidate(0.035, yaw + np.pi / 2 + 0.2, yaw, 0.8)
     across_middle = candidate(-0.005, yaw - np.pi / 2 - 0.3, yaw, 0.7)  # theta wraps by pi
     corner = candidate(0.02, yaw + np.pi / 4 + 0.1, yaw, 0.85)  # 45 degrees off: not across
-    ranked = narrow_side_first([lengthwise, across_end, corner, across_middle],
+    ranked = low_part_order([lengthwise, across_end, corner, across_middle],
                                lying(0.08, 0.05, 0.012, yaw))
     assert ranked == [across_middle, across_end, lengthwise, corner]
 
@@ -46,26 +48,39 @@ def test_a_low_case_taken_from_the_floor_is_gripped_across_near_its_middle():
     yaw = -1.2
     off_middle = candidate(0.03, yaw + np.pi / 2 + 0.33, yaw, 0.98)
     middle = candidate(0.002, yaw + np.pi / 2 - 0.3, yaw, 0.9)
-    ranked = narrow_side_first([off_middle, middle], lying(0.13, 0.055, 0.018, yaw))
+    ranked = low_part_order([off_middle, middle], lying(0.13, 0.055, 0.018, yaw))
     assert ranked == [middle, off_middle]
 
 
-def test_tall_or_round_objects_keep_the_planners_order():
+def test_tall_objects_keep_the_planners_order():
     yaw = 0.0
-    grasps = [candidate(0.0, 0.0, yaw, 0.9), candidate(0.03, np.pi / 2, yaw, 0.8)]
-    tall = lying(0.08, 0.05, LOW_PART_M + 0.005, yaw)
-    square = lying(0.06, 0.055, 0.01, yaw)
-    assert narrow_side_first(grasps, tall) == grasps
-    assert narrow_side_first(grasps, square) == grasps
+    grasps = [candidate(0.03, 0.0, yaw, 0.9), candidate(0.0, np.pi / 2, yaw, 0.8)]
+    assert low_part_order(grasps, lying(0.08, 0.05, LOW_PART_M + 0.005, yaw)) == grasps
 
 
-def test_the_pca_planners_order_is_already_narrow_side_first():
+def test_a_round_low_part_is_gripped_through_its_middle_first():
+    # The 54 mm spur gear: Dex-Net MM's grasps lay anywhere across it, and those whose jaw
+    # line missed its middle by 2-3 cm closed on a chord of teeth and fell in transport.
+    gear = lying(0.054, 0.054, 0.012, 0.0)
+    chord = candidate(0.025, np.pi / 2, 0.0, 0.88)
+    near = candidate(0.008, 0.3, 0.0, 0.8)
+    middle = candidate(0.002, 1.1, 0.0, 0.76)
+    off = candidate(0.015, 0.0, 0.0, 0.86)
+    assert low_part_order([chord, near, off, middle], gear) == [near, middle, off, chord]
+
+
+def test_the_pca_planners_best_grasp_stays_first_on_a_low_part():
     from executive.skills.grasping.pca import PcaPlanner
 
     for yaw in np.linspace(0.0, np.pi, 13):
         sheet = lying(0.08, 0.05, 0.012, yaw)
         ranked = PcaPlanner().plan(sheet, None)
-        assert narrow_side_first(ranked, sheet) == ranked
+        assert low_part_order(ranked, sheet) == ranked
+        # On a compact plate its best grasp, through the centroid, stays first; its
+        # lengthwise alternatives 12 mm and more off the middle go after its turned one.
+        plate = lying(0.06, 0.055, 0.01, yaw)
+        ranked = PcaPlanner().plan(plate, None)
+        assert low_part_order(ranked, plate) == [ranked[0], ranked[-1], *ranked[1:-1]]
 
 
 def test_no_grasp_leaves_the_palm_on_a_tall_objects_top():
@@ -77,3 +92,13 @@ def test_no_grasp_leaves_the_palm_on_a_tall_objects_top():
     assert (raised.pose.x, raised.pose.theta, raised.quality) == (low.pose.x, 0.3, 0.99)
     assert kept == high
     assert palm_clear([low], lying(0.08, 0.05, 0.05, 0.0)) == [low]
+
+
+def test_no_grasp_on_an_object_too_tall_for_a_floor_grasp_leaves_the_tips_near_the_floor():
+    handle = lying(0.2, 0.032, 0.028, 0.0)  # a screwdriver's handle lying on a flat
+    lowest = candidate(0.0, np.pi / 2, 0.0, 0.99)  # 11 mm: the tips 6 mm up
+    raised, = tips_clear([lowest], handle)
+    assert raised.pose.z == FLOOR_GRASP_TCP_M
+    assert (raised.pose.x, raised.pose.theta, raised.quality) == (lowest.pose.x, np.pi / 2, 0.99)
+    flat = lying(0.08, 0.05, 0.012, 0.0)  # taken from the floor: kept
+    assert tips_clear([lowest], flat) == [lowest]

@@ -13,7 +13,7 @@ from ..failures import SkillFailure
 from ..grasping import GraspCandidate, GraspPlanner, NoGrasp
 from ..grasping.pca import palm_limit
 from ..perception import Detection
-from .grasp import FLOOR_GRASP_MAX_HEIGHT_M
+from .grasp import FLOOR_GRASP_MAX_HEIGHT_M, FLOOR_GRASP_TCP_M
 
 LOW_PART_M = FLOOR_GRASP_MAX_HEIGHT_M
 """An object seen lower than this is a low part (a sheet offcut, a wrench lying flat, a
@@ -23,19 +23,27 @@ ELONGATED_SHARE = 0.8
 """A footprint whose narrow side is at most this share of its long side has a narrow side."""
 ACROSS_NARROW_RAD = np.deg2rad(30.0)
 """Jaws whose axis lies within this of the footprint's narrow direction close across it."""
+MIDDLE_SHARE = 0.2
+"""A grasp centred within this share of a compact low part's narrow side from its footprint's
+middle goes through the middle: on a 54 mm gear, 11 mm, where the rim's contact normals lean
+24 degrees from the jaw line, the friction cone of a 0.45 contact."""
 
 
-def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
-                      ) -> list[GraspCandidate]:
-    """Return ``candidates`` with, for a low, elongated object, those that close across its
-    narrow side first, nearest the footprint's middle first, then the rest in the planner's
-    order; for any other object, as they are.
+def low_part_order(candidates: Sequence[GraspCandidate], detection: Detection
+                   ) -> list[GraspCandidate]:
+    """Return ``candidates`` reordered for a low part: for an elongated one, those that close
+    across its narrow side first, nearest the footprint's middle first, then the rest in the
+    planner's order (``_across_narrow_side_first``); for a compact one (a gear, a round or
+    square plate), those centred on the footprint's middle first (``_through_middle_first``).
+    Any other object's grasps come as they are.
 
-    Pads closing across the narrow side near the middle meet the long sides, whose contact
-    lines resist the part turning about the jaw axis, close to its centre of mass; pads on the
-    short ends, on two corners, or a few centimetres from the middle hold a low part by a few
-    millimetres of side, and it swings out on the way to the bin (single-part missions of the
-    sheet-metal offcut and the drill-bit case, docs/declutter.md).
+    Taken from the floor, a low part is held by the lowest millimetres of its sides, which
+    resist little torque about the jaw axis. Pads closing across the narrow side near the
+    middle meet the long sides close to the centre of mass; pads on the short ends, on two
+    corners, or a few centimetres from the middle hold it by a few millimetres of side, and
+    it swings out on the way to the bin (single-part missions of the sheet-metal offcut and
+    the drill-bit case, docs/declutter.md). On a round part a jaw line off its middle meets
+    the rim on a chord, where the contact normals lean out of the jaws' line.
     """
     xy = detection.footprint
     if detection.height_m >= LOW_PART_M or len(xy) < 3 or len(candidates) < 2:
@@ -45,15 +53,35 @@ def narrow_side_first(candidates: Sequence[GraspCandidate], detection: Detection
     axes = np.linalg.svd(centred, full_matrices=False)[2]
     long_side, narrow_side = (float(np.ptp(np.percentile(centred @ a, (2, 98)))) for a in axes)
     if narrow_side > ELONGATED_SHARE * long_side:
-        return list(candidates)
+        return _through_middle_first(candidates, centre, MIDDLE_SHARE * narrow_side)
+    return _across_narrow_side_first(candidates, centre, axes)
+
+
+def _across_narrow_side_first(candidates: Sequence[GraspCandidate], centre: np.ndarray,
+                              axes: np.ndarray) -> list[GraspCandidate]:
+    """Return the grasps whose jaws close within ACROSS_NARROW_RAD of the narrow direction
+    (``axes[1]``), nearest ``centre`` along the long one first, then the rest as they came."""
     narrow = np.arctan2(axes[1][1], axes[1][0])
     off = [abs((c.pose.theta - narrow + np.pi / 2) % np.pi - np.pi / 2) for c in candidates]
     across = [c for c, a in zip(candidates, off, strict=True) if a <= ACROSS_NARROW_RAD]
     # Rounded to 0.1 mm, so that grasps the planner placed symmetrically about the middle
     # (the PCA planner's alternatives) keep its order.
-    across.sort(key=lambda c: round(abs(float((np.array([c.pose.x, c.pose.y]) - centre)
-                                              @ axes[0])), 4))
+    across.sort(key=lambda c: round(abs(float((_centre_of(c) - centre) @ axes[0])), 4))
     return across + [c for c, a in zip(candidates, off, strict=True) if a > ACROSS_NARROW_RAD]
+
+
+def _through_middle_first(candidates: Sequence[GraspCandidate], centre: np.ndarray,
+                          radius_m: float) -> list[GraspCandidate]:
+    """Return the grasps centred within ``radius_m`` of ``centre`` first, as they came, then
+    the rest nearest ``centre`` first."""
+    def off_middle(c: GraspCandidate) -> float:
+        distance = float(np.linalg.norm(_centre_of(c) - centre))
+        return 0.0 if distance <= radius_m else round(distance, 4)
+    return sorted(candidates, key=off_middle)
+
+
+def _centre_of(candidate: GraspCandidate) -> np.ndarray:
+    return np.array([candidate.pose.x, candidate.pose.y])
 
 
 def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
@@ -70,16 +98,34 @@ def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
             for c in candidates]
 
 
+def tips_clear(candidates: Sequence[GraspCandidate], detection: Detection
+               ) -> list[GraspCandidate]:
+    """Return ``candidates``, on an object too tall to be taken from the floor, each grasp
+    raised to at least FLOOR_GRASP_TCP_M, so that the tips stay above the floor by more than
+    the arm lift's error; on a lower object, as they are (those grasps are taken from the
+    floor, ``grasp.takes_from_floor``).
+
+    Planned at the planners' lowest (11 mm, the tips 6 mm up), a grasp on a screwdriver's
+    28-32 mm handle put the tips on the floor whenever the lift settled 6 mm or more low, and
+    the jaws, pressed on the floor, stayed open.
+    """
+    if detection.height_m < FLOOR_GRASP_MAX_HEIGHT_M:
+        return list(candidates)
+    return [c if c.pose.z >= FLOOR_GRASP_TCP_M
+            else replace(c, pose=replace(c.pose, z=FLOOR_GRASP_TCP_M)) for c in candidates]
+
+
 def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
              exclude: Sequence[GraspPose] = ()) -> list[GraspCandidate]:
-    """Return the planner's grasps, best first, each clear of the palm (``palm_clear``), those
-    across a low part's narrow side ahead of the rest (``narrow_side_first``). Raises
+    """Return the planner's grasps, best first, each with the palm clear of the object's top
+    (``palm_clear``) and the tips clear of the floor (``tips_clear``), a low part's in the
+    order that holds it (``low_part_order``). Raises
     SkillFailure plan.no_grasp when it has none."""
     try:
-        return narrow_side_first(palm_clear(planner.plan(detection, obs, exclude), detection),
-                                 detection)
+        ranked = planner.plan(detection, obs, exclude)
     except NoGrasp as err:
         raise SkillFailure("plan.no_grasp", str(err)) from None
+    return low_part_order(tips_clear(palm_clear(ranked, detection), detection), detection)
 
 
 def plan(planner: GraspPlanner, detection: Detection, obs: Observation,
