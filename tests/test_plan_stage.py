@@ -38,7 +38,7 @@ def test_a_flat_parts_grasps_across_its_narrow_side_near_the_middle_come_first()
     across_middle = candidate(-0.005, yaw - np.pi / 2 - 0.3, yaw, 0.7)  # theta wraps by pi
     corner = candidate(0.02, yaw + np.pi / 4 + 0.1, yaw, 0.85)  # 45 degrees off: not across
     ranked = low_part_order([lengthwise, across_end, corner, across_middle],
-                               lying(0.08, 0.05, 0.012, yaw))
+                            lying(0.08, 0.05, 0.012, yaw))
     assert ranked == [across_middle, across_end, lengthwise, corner]
 
 

@@ -105,9 +105,9 @@ def tips_clear(candidates: Sequence[GraspCandidate], detection: Detection
     the arm lift's error; on a lower object, as they are (those grasps are taken from the
     floor, ``grasp.takes_from_floor``).
 
-    Planned at the planners' lowest (11 mm, the tips 6 mm up), a grasp on a screwdriver's
-    28-32 mm handle put the tips on the floor whenever the lift settled 6 mm or more low, and
-    the jaws, pressed on the floor, stayed open.
+    Planned at the planners' lowest (11 mm, the tips 6 mm up), a grasp on a screwdriver's hex
+    handle (26-28 mm high) put the tips on the floor whenever the lift settled 6 mm or more
+    low, and the jaws, pressed on the floor, stayed open.
     """
     if detection.height_m < FLOOR_GRASP_MAX_HEIGHT_M:
         return list(candidates)
