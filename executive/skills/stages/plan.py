@@ -66,7 +66,7 @@ def _across_narrow_side_first(candidates: Sequence[GraspCandidate], centre: np.n
     across = [c for c, a in zip(candidates, off, strict=True) if a <= ACROSS_NARROW_RAD]
     # Rounded to 0.1 mm, so that grasps the planner placed symmetrically about the middle
     # (the PCA planner's alternatives) keep its order.
-    across.sort(key=lambda c: round(abs(float((_centre_of(c) - centre) @ axes[0])), 4))
+    across.sort(key=lambda c: round(abs(float((c.pose.position[:2] - centre) @ axes[0])), 4))
     return across + [c for c, a in zip(candidates, off, strict=True) if a > ACROSS_NARROW_RAD]
 
 
@@ -75,13 +75,9 @@ def _through_middle_first(candidates: Sequence[GraspCandidate], centre: np.ndarr
     """Return the grasps centred within ``radius_m`` of ``centre`` first, as they came, then
     the rest nearest ``centre`` first."""
     def off_middle(c: GraspCandidate) -> float:
-        distance = float(np.linalg.norm(_centre_of(c) - centre))
+        distance = float(np.linalg.norm(c.pose.position[:2] - centre))
         return 0.0 if distance <= radius_m else round(distance, 4)
     return sorted(candidates, key=off_middle)
-
-
-def _centre_of(candidate: GraspCandidate) -> np.ndarray:
-    return np.array([candidate.pose.x, candidate.pose.y])
 
 
 def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
@@ -93,9 +89,7 @@ def palm_clear(candidates: Sequence[GraspCandidate], detection: Detection
     Dex-Net MM's grasps on the 177 mm lubricant can came 76-82 mm up, and the palm met its top
     on the way down.
     """
-    lowest = palm_limit(detection.height_m)
-    return [c if c.pose.z >= lowest else replace(c, pose=replace(c.pose, z=lowest))
-            for c in candidates]
+    return _raised_to(candidates, palm_limit(detection.height_m))
 
 
 def tips_clear(candidates: Sequence[GraspCandidate], detection: Detection
@@ -111,8 +105,14 @@ def tips_clear(candidates: Sequence[GraspCandidate], detection: Detection
     """
     if detection.height_m < FLOOR_GRASP_MAX_HEIGHT_M:
         return list(candidates)
-    return [c if c.pose.z >= FLOOR_GRASP_TCP_M
-            else replace(c, pose=replace(c.pose, z=FLOOR_GRASP_TCP_M)) for c in candidates]
+    return _raised_to(candidates, FLOOR_GRASP_TCP_M)
+
+
+def _raised_to(candidates: Sequence[GraspCandidate], lowest_m: float) -> list[GraspCandidate]:
+    """Return ``candidates``, any grasp below ``lowest_m`` raised to it, its place and angle
+    kept."""
+    return [c if c.pose.z >= lowest_m else replace(c, pose=replace(c.pose, z=lowest_m))
+            for c in candidates]
 
 
 def plan_all(planner: GraspPlanner, detection: Detection, obs: Observation,
